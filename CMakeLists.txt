@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(refshape VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(REFSHAPE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(REFSHAPE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RefshapeWarnings)
+include(RefshapeDependencies)
+
+# Where the shipped data (robots/, scenarios/) lives; the binary also looks next to itself.
+set(REFSHAPE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(shaper)
+add_subdirectory(sim)
+add_subdirectory(bench)
+
+if(REFSHAPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

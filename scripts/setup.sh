@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every Debian package refshape needs to build, test, run, plot and render.
+# Idempotent; works as root or through sudo. Nothing is fetched outside Debian's archive.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev                 # linear algebra (shaper, sim)
+  libbullet-dev libbullet-extras-dev  # Bullet 3.24 incl. the double-precision (float64) build
+  liburdfdom-dev                # URDF parser
+  liborocos-kdl-dev             # the embedded controller's own kinematics/dynamics model
+  libassimp-dev                 # mesh loading (sim collision meshes, render visuals)
+  libosmesa6-dev libgl-dev      # offscreen OpenGL
+  libyaml-cpp-dev               # scenario / params files
+  libcli11-dev                  # command line
+  libpng-dev                    # PNG frames
+  ffmpeg                        # MP4 encoding (program, over a pipe)
+  libgtest-dev libgmock-dev     # tests
+  libbenchmark-dev              # benchmarks
+  python3 python3-matplotlib python3-numpy   # figures (Debian's /usr/bin/python3)
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "setup.sh: not root and no sudo: cannot install packages" >&2; exit 2; }
+  SUDO="sudo"
+fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup.sh: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "setup.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,31 @@
+# Tests mirror the source folders. Each test program is registered with CTest through gtest_discover_tests.
+include(GoogleTest)
+
+function(refshape_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main refshape::warnings)
+  target_compile_definitions(${name} PRIVATE
+    REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    REFSHAPE_BINARY="$<TARGET_FILE:refshape>")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+refshape_add_test(shaper_tests
+  SOURCES shaper/switching_test.cc shaper/reference_shaper_test.cc shaper/golden_test.cc
+  LIBS refshape::shaper)
+
+# Counting allocations replaces the global operator new: keep it in its own program.
+refshape_add_test(shaper_alloc_tests
+  SOURCES shaper/no_allocation_test.cc
+  LIBS refshape::shaper)
+
+refshape_add_test(sim_io_tests
+  SOURCES sim/yaml_reader_test.cc sim/csv_test.cc sim/replay_test.cc
+  LIBS refshape::sim)
+
+refshape_add_test(cli_tests
+  SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc
+  LIBS refshape::sim)
+add_dependencies(cli_tests refshape)
