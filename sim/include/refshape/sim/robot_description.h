@@ -4,8 +4,9 @@
 //
 // Frames: X_PJ is the pose of joint frame J in parent link frame P (the URDF joint origin); a link
 // frame coincides with its parent joint's frame. Links are stored in depth-first pre-order from the
-// root (parent index < child index); joints[i] connects links[joints[i].parent_link] to links[i + 1]... see
-// Link::parent_joint for the exact mapping.
+// root (parent index < child index). Every non-root link has exactly one parent joint, and joints are
+// stored in the order of their child links: joints[i].child_link == i + 1 and
+// links[i + 1].parent_joint == i.
 #pragma once
 
 #include <Eigen/Core>
