@@ -1,15 +1,14 @@
-# bench/ — the experiments layer (sweeps, reproduce, reports) and the refshape executable;
-# bench/perf — Google Benchmark programs.
-execute_process(
-  COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=12
-  OUTPUT_VARIABLE REFSHAPE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT REFSHAPE_GIT_REVISION)
-  set(REFSHAPE_GIT_REVISION "unknown")
-endif()
-configure_file(cli/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.h @ONLY)
+add_custom_target(refshape_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/cli/version.h.in
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/version.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/version.h
+  COMMENT "Stamping the git revision")
 
 add_executable(refshape cli/main.cc)
 target_include_directories(refshape PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(refshape refshape_version)
 target_link_libraries(refshape PRIVATE refshape::sim CLI11::CLI11 refshape::warnings)
 set_target_properties(refshape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

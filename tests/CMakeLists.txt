@@ -29,3 +29,12 @@ refshape_add_test(cli_tests
   SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc
   LIBS refshape::sim)
 add_dependencies(cli_tests refshape)
+
+# The replay against an independent Python implementation of the law, on random logs it invents.
+find_program(REFSHAPE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT REFSHAPE_SYSTEM_PYTHON)
+  find_program(REFSHAPE_SYSTEM_PYTHON NAMES python3 REQUIRED)
+endif()
+add_test(NAME replay_matches_independent_reference
+  COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_reference_check.py
+          $<TARGET_FILE:refshape> 40)

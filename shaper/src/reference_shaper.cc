@@ -71,7 +71,9 @@ const Vec3& ReferenceShaper::Step(double t, const Vec3& sn, const Vec3& force) n
   const double inv_delta = 1.0 / params_.delta;
   for (int i = 0; i < 3; ++i) {
     s.if_value[i] = SwitchValue(params_.switching, s.z[i] * inv_delta);
-    s.sd[i] = sn[i] + s.if_value[i] * (s.x[i] - sn[i]);
+    // sn + If (x - sn), written as a convex combination so that If = 0 gives sn and If = 1 gives x
+    // exactly (bitwise): the reference then really stops once the force is gone.
+    s.sd[i] = (1.0 - s.if_value[i]) * sn[i] + s.if_value[i] * s.x[i];
   }
   return s.sd;
 }

@@ -54,6 +54,8 @@ struct BadCase {
   std::vector<std::string> must_contain;
 };
 
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
 class ShapeCliBadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(ShapeCliBadInput, ExitsTwoWithOneLineAndNoOutput) {
@@ -108,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"time_not_increasing", kParams, LogWithRow("0,0,0,0,0,0,0"),
                 {"in.csv:3:", "column 't'", "does not increase"}},
         BadCase{"time_decreasing", kParams, LogWithRow("-1,0,0,0,0,0,0"), {"in.csv:3:", "'-1'", "does not increase"}}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& p) { return p.param.name; });
 
 TEST(ShapeCli, UnwritableOutputFolder) {
   ScratchDir d("shape_unwritable");

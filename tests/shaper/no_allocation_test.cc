@@ -40,8 +40,8 @@ TEST(ReferenceShaperRealTime, StepDoesNotAllocate) {
   for (auto& v : forces) v = Vec3(f(rng), f(rng), f(rng));
   // The counter works (a sanity check, so the test cannot pass vacuously).
   const long before_sanity = g_allocations.load();
-  auto* probe = new int(3);
-  delete probe;
+  void* probe = ::operator new(16);  // a direct call cannot be elided
+  ::operator delete(probe);
   ASSERT_EQ(g_allocations.load() - before_sanity, 1);
 
   const long before = g_allocations.load();

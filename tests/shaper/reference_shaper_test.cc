@@ -136,18 +136,20 @@ TEST(ReferenceShaper, LatchingSampleIntegratesNothingAndTcIsShared) {
   EXPECT_EQ(sd, sn);
   // The next sample integrates with its own dt and force, on every axis that passes the gate.
   const double t2 = t + 2 * kDt;  // an uneven step
+  const double dt = t2 - t;
   shaper.Step(t2, Nominal(t2), Vec3(-1.0, 0.1, 2.0));
-  EXPECT_DOUBLE_EQ(shaper.state().x[0], sn[0] + 2 * kDt * -1.0 / 50.0);
+  EXPECT_DOUBLE_EQ(shaper.state().x[0], sn[0] + dt * -1.0 / 50.0);
   EXPECT_EQ(shaper.state().x[1], sn[1]);
-  EXPECT_DOUBLE_EQ(shaper.state().x[2], sn[2] + 2 * kDt * 2.0 / 50.0);
-  EXPECT_DOUBLE_EQ(shaper.state().z[0], 2 * kDt * 50.0 * 1.0);
+  EXPECT_DOUBLE_EQ(shaper.state().x[2], sn[2] + dt * 2.0 / 50.0);
+  EXPECT_DOUBLE_EQ(shaper.state().z[0], dt * 50.0 * 1.0);
   EXPECT_EQ(shaper.state().z[1], 0.0);
-  EXPECT_DOUBLE_EQ(shaper.state().z[2], 2 * kDt * 50.0 * 2.0);
+  EXPECT_DOUBLE_EQ(shaper.state().z[2], dt * 50.0 * 2.0);
 }
 
-// Largest change of the finite-difference velocity of sd between consecutive samples within
-// +-window of t_contact, for a force step at t_step on y against the motion.
-double VelocityJumpAtLatch(double dt, double t_step, double force, Switching sw) {
+// Largest change of the finite-difference velocity of the y reference between consecutive samples
+// from 5 ms before a force step at t_step on y (against the motion) to 10 ms after it. With
+// `bypass_switch` the reference is x itself from the latch on (no If: the admittance baseline).
+double VelocityJumpAtLatch(double dt, double t_step, double force, Switching sw, bool bypass_switch) {
   ShaperParams p = Params();
   p.switching = sw;
   ReferenceShaper shaper(p);
@@ -155,10 +157,11 @@ double VelocityJumpAtLatch(double dt, double t_step, double force, Switching sw)
   const int n = static_cast<int>(std::lround((t_step + 0.01) / dt));
   for (int i = 0; i <= n; ++i) {
     const double t = i * dt;
-    y.push_back(shaper.Step(t, Nominal(t), Vec3(0, t >= t_step ? force : 0.0, 0))[1]);
+    const double sd = shaper.Step(t, Nominal(t), Vec3(0, t >= t_step ? force : 0.0, 0))[1];
+    y.push_back(bypass_switch && shaper.state().latched ? shaper.state().x[1] : sd);
   }
   double jump = 0.0;
-  for (std::size_t i = 2; i < y.size(); ++i) {
+  for (int i = 2; i < static_cast<int>(y.size()); ++i) {
     const double v1 = (y[i - 1] - y[i - 2]) / dt, v2 = (y[i] - y[i - 1]) / dt;
     if (i * dt > t_step - 0.005) jump = std::max(jump, std::abs(v2 - v1));
   }
@@ -166,16 +169,24 @@ double VelocityJumpAtLatch(double dt, double t_step, double force, Switching sw)
 }
 
 TEST(ReferenceShaper, ShapedReferenceIsC1AtTheLatch) {
-  // Mid-motion (nominal speed ~0.1 m/s) a 2 N force step latches the shaper. Switching without If
-  // (the `admittance` baseline) would jump the reference velocity by |sn'| + F/k ~ 0.14 m/s. With If
-  // the jump is the nominal's own acceleration change, and it vanishes as dt -> 0.
+  // Mid-motion (nominal speed ~0.1 m/s along -y) a 2 N force step along +y latches the shaper. A C1
+  // reference changes its velocity by O(dt) per sample (bounded acceleration); a reference with a
+  // velocity jump changes it by the full jump |sn'| + F/k ~ 0.14 m/s however small dt is.
+  const double jump = 0.1 + 2.0 / 50.0;
   for (Switching sw : {Switching::kQuintic, Switching::kCubic}) {
-    const double j1 = VelocityJumpAtLatch(1e-3, 1.82, 2.0, sw);
-    const double j2 = VelocityJumpAtLatch(1e-4, 1.82, 2.0, sw);
-    const double switch_without_if = 0.1 + 2.0 / 50.0;
-    EXPECT_LT(j1, 0.02 * switch_without_if) << SwitchingName(sw);
-    EXPECT_LT(j2, 0.1 * j1) << SwitchingName(sw) << ": the jump must shrink with dt";
+    const double j3 = VelocityJumpAtLatch(1e-3, 1.82, 2.0, sw, false);
+    const double j4 = VelocityJumpAtLatch(1e-4, 1.82, 2.0, sw, false);
+    const double j5 = VelocityJumpAtLatch(1e-5, 1.82, 2.0, sw, false);
+    // Bounded acceleration: the per-sample change shrinks in proportion to dt.
+    EXPECT_LT(j4 / 1e-4, 2.0 * j3 / 1e-3) << SwitchingName(sw);
+    EXPECT_LT(j5 / 1e-5, 2.0 * j4 / 1e-4) << SwitchingName(sw);
+    EXPECT_LT(j5, 0.01 * jump) << SwitchingName(sw);
   }
+  // The same measure sees the jump when the switch is bypassed (so the check above can fail).
+  const double a3 = VelocityJumpAtLatch(1e-3, 1.82, 2.0, Switching::kQuintic, true);
+  const double a5 = VelocityJumpAtLatch(1e-5, 1.82, 2.0, Switching::kQuintic, true);
+  EXPECT_NEAR(a3, jump, 0.01);
+  EXPECT_NEAR(a5, jump, 0.01);
 }
 
 TEST(ReferenceShaper, AfterSwitchMovesAlongForceThenStops) {
@@ -215,8 +226,10 @@ TEST(ReferenceShaper, PerAxisForceShapesOnlyItsOwnAxis) {
       if (i > 500) f[axis] = fx(rng);
       const Vec3 sn = Nominal(t);
       const Vec3 sd = shaper.Step(t, sn, f);
-      for (int other = 0; other < 3; ++other)
-        if (other != axis) ASSERT_EQ(sd[other], sn[other]) << "axis " << axis << " leaked into " << other;
+      for (int other = 0; other < 3; ++other) {
+        if (other == axis) continue;
+        ASSERT_EQ(sd[other], sn[other]) << "axis " << axis << " leaked into " << other;
+      }
     }
     EXPECT_TRUE(shaper.state().latched);
   }

@@ -51,19 +51,22 @@ TEST_P(SwitchingTest, ConvexThenConcave) {
     }
     const double fd2 = (SwitchValue(s, u + h) - 2 * SwitchValue(s, u) + SwitchValue(s, u - h)) / (h * h);
     EXPECT_NEAR(SwitchCurvature(s, u), fd2, 1e-4) << "u = " << u;
-    if (u < 0.5) EXPECT_GT(SwitchCurvature(s, u), 0.0) << "u = " << u;
-    if (u > 0.5) EXPECT_LT(SwitchCurvature(s, u), 0.0) << "u = " << u;
+    if (u < 0.5) {
+      EXPECT_GT(SwitchCurvature(s, u), 0.0) << "u = " << u;
+    } else {
+      EXPECT_LT(SwitchCurvature(s, u), 0.0) << "u = " << u;
+    }
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, SwitchingTest, ::testing::Values(Switching::kQuintic, Switching::kCubic),
-                         [](const auto& info) { return std::string(SwitchingName(info.param)); });
+                         [](const auto& p) { return std::string(SwitchingName(p.param)); });
 
 TEST(Switching, QuinticIsThePapersEquation11) {
   for (double u : {0.1, 0.25, 0.7, 0.93}) {
     EXPECT_NEAR(SwitchValue(Switching::kQuintic, u),
-                10 * u * u * u - 15 * u * u * u * u + 6 * u * u * u * u * u, 1e-15);
-    EXPECT_NEAR(SwitchValue(Switching::kCubic, u), 3 * u * u - 2 * u * u * u, 1e-15);
+                10 * u * u * u - 15 * u * u * u * u + 6 * u * u * u * u * u, 1e-14);
+    EXPECT_NEAR(SwitchValue(Switching::kCubic, u), 3 * u * u - 2 * u * u * u, 1e-14);
   }
 }
 

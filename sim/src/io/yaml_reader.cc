@@ -98,18 +98,20 @@ std::string YamlMap::KeyPath(const std::string& key) const {
 bool YamlMap::Has(const std::string& key) {
   if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
   if (!node_.IsDefined() || !node_.IsMap()) return false;
-  const YAML::Node v = node_[key];
-  return v.IsDefined();
+  const YAML::Node& map = node_;  // const access: operator[] must not insert the key
+  return map[key].IsDefined();
 }
 
 int YamlMap::LineOf(const std::string& key) const {
   if (!node_.IsDefined() || !node_.IsMap()) return 0;
-  return NodeLine(node_[key]);
+  const YAML::Node& map = node_;
+  return NodeLine(map[key]);
 }
 
 YAML::Node YamlMap::Value(const std::string& key) {
-  if (!Has(key)) return YAML::Node();
-  return node_[key];
+  if (!Has(key)) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node& map = node_;
+  return map[key];
 }
 
 YAML::Node YamlMap::Raw(const std::string& key) { return Value(key); }

@@ -20,7 +20,8 @@
 //   2. Not latched and some Df_j != 0: latch now, x = sn on all axes; this sample integrates nothing.
 //   3. Latched at an earlier sample: x_j += dt Df_j / k_j;  z_j += dt ko_j |Df_j|  (explicit Euler).
 //   4. While not latched, x = sn and z = 0.
-//   5. If_j = S(z_j / delta);  sd_j = sn_j + If_j (x_j - sn_j).
+//   5. If_j = S(z_j / delta);  sd_j = sn_j + If_j (x_j - sn_j)  (evaluated as (1 - If) sn + If x, so
+//      that If = 0 and If = 1 give sn and x bitwise).
 //
 // Why sd is C1 (Corollary 1): x is continuous (it starts at sn(tc) and integrates a bounded Df), z is
 // continuous and non-decreasing, If is C1 with If(0) = If'(0) = 0. At the latch, sd - sn = If (x - sn)
