@@ -116,9 +116,30 @@ YAML::Node YamlMap::Value(const std::string& key) {
 
 YAML::Node YamlMap::Raw(const std::string& key) { return Value(key); }
 
-double YamlMap::ScalarNumber(const YAML::Node& value, const std::string& file,
+YAML::Node YamlMap::RawConst(const std::string& key) const {
+  if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node& map = node_;
+  return map[key];
+}
+
+InputLocation YamlMap::Loc(const std::string& key_path, const YAML::Node& value) const {
+  if (origins_) {
+    // A value set on the command line (--set a.b=...) is reported there, not at a file line.
+    for (const auto& [path, origin] : *origins_) {
+      if (key_path == path || key_path.rfind(path + ".", 0) == 0 || key_path.rfind(path + "[", 0) == 0)
+        return {origin, 0};
+    }
+  }
+  return {file_, NodeLine(value)};
+}
+
+double YamlMap::NumberAt(const YAML::Node& value, const std::string& key_path,
+                         const Range& range) const {
+  return ScalarNumber(value, Loc(key_path, value), key_path, range);
+}
+
+double YamlMap::ScalarNumber(const YAML::Node& value, const InputLocation& where,
                              const std::string& key_path, const Range& range) {
-  const InputLocation where{file, NodeLine(value)};
   const std::string key = "key '" + key_path + "'";
   if (!value.IsScalar()) throw InputError(where, key, NodeText(value), "is not a number", range.Describe());
   const std::optional<double> v = ParseFiniteNumber(value.Scalar());
@@ -130,7 +151,7 @@ double YamlMap::ScalarNumber(const YAML::Node& value, const std::string& file,
 double YamlMap::Number(const std::string& key, double fallback, const Range& range) {
   const YAML::Node v = Value(key);
   if (!v.IsDefined()) return fallback;
-  return ScalarNumber(v, file_, KeyPath(key), range);
+  return NumberAt(v, KeyPath(key), range);
 }
 
 double YamlMap::RequiredNumber(const std::string& key, const Range& range) {
@@ -145,7 +166,7 @@ int YamlMap::Integer(const std::string& key, int fallback, long lo, long hi) {
   if (!v.IsDefined()) return fallback;
   const std::string allowed =
       "a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  const InputLocation where{file_, NodeLine(v)};
+  const InputLocation where = Loc(KeyPath(key), v);
   const std::string k = "key '" + KeyPath(key) + "'";
   if (!v.IsScalar()) throw InputError(where, k, NodeText(v), "is not a whole number", allowed);
   const std::string& s = v.Scalar();
@@ -165,7 +186,7 @@ bool YamlMap::Boolean(const std::string& key, bool fallback) {
     if (s == "true") return true;
     if (s == "false") return false;
   }
-  throw InputError({file_, NodeLine(v)}, "key '" + KeyPath(key) + "'", NodeText(v),
+  throw InputError(Loc(KeyPath(key), v), "key '" + KeyPath(key) + "'", NodeText(v),
                    "is not a boolean", "true or false");
 }
 
@@ -179,7 +200,7 @@ std::string YamlMap::Choice(const std::string& key, const std::string& fallback,
     for (std::string_view a : allowed)
       if (v.Scalar() == a) return v.Scalar();
   }
-  throw InputError({file_, NodeLine(v)}, "key '" + KeyPath(key) + "'", NodeText(v),
+  throw InputError(Loc(KeyPath(key), v), "key '" + KeyPath(key) + "'", NodeText(v),
                    "is not a known choice", "one of " + list);
 }
 
@@ -187,7 +208,7 @@ std::string YamlMap::String(const std::string& key, const std::string& fallback)
   const YAML::Node v = Value(key);
   if (!v.IsDefined()) return fallback;
   if (!v.IsScalar())
-    throw InputError({file_, NodeLine(v)}, "key '" + KeyPath(key) + "'", NodeText(v),
+    throw InputError(Loc(KeyPath(key), v), "key '" + KeyPath(key) + "'", NodeText(v),
                      "is not a string", "a single text value");
   return v.Scalar();
 }
@@ -196,9 +217,9 @@ Eigen::Vector3d YamlMap::NumberOrTriple(const std::string& key, const Eigen::Vec
                                         const Range& range) {
   const YAML::Node v = Value(key);
   if (!v.IsDefined()) return fallback;
-  if (v.IsScalar()) return Eigen::Vector3d::Constant(ScalarNumber(v, file_, KeyPath(key), range));
+  if (v.IsScalar()) return Eigen::Vector3d::Constant(NumberAt(v, KeyPath(key), range));
   if (v.IsSequence() && v.size() == 3) return Triple(key, fallback, range);
-  throw InputError({file_, NodeLine(v)}, "key '" + KeyPath(key) + "'", NodeText(v),
+  throw InputError(Loc(KeyPath(key), v), "key '" + KeyPath(key) + "'", NodeText(v),
                    "is neither a number nor a list of 3 numbers",
                    range.Describe() + ", or a list of 3 such numbers");
 }
@@ -208,12 +229,12 @@ Eigen::Vector3d YamlMap::Triple(const std::string& key, const Eigen::Vector3d& f
   const YAML::Node v = Value(key);
   if (!v.IsDefined()) return fallback;
   if (!v.IsSequence() || v.size() != 3)
-    throw InputError({file_, NodeLine(v)}, "key '" + KeyPath(key) + "'", NodeText(v),
+    throw InputError(Loc(KeyPath(key), v), "key '" + KeyPath(key) + "'", NodeText(v),
                      "is not a list of 3 numbers", "[x, y, z], each " + range.Describe());
   Eigen::Vector3d out;
   for (int i = 0; i < 3; ++i)
-    out[i] = ScalarNumber(v[static_cast<std::size_t>(i)], file_,
-                          KeyPath(key) + "[" + std::to_string(i) + "]", range);
+    out[i] = NumberAt(v[static_cast<std::size_t>(i)], KeyPath(key) + "[" + std::to_string(i) + "]",
+                      range);
   return out;
 }
 
@@ -222,15 +243,23 @@ std::vector<double> YamlMap::NumberList(const std::string& key, const std::vecto
   const YAML::Node v = Value(key);
   if (!v.IsDefined()) return fallback;
   if (!v.IsSequence())
-    throw InputError({file_, NodeLine(v)}, "key '" + KeyPath(key) + "'", NodeText(v),
+    throw InputError(Loc(KeyPath(key), v), "key '" + KeyPath(key) + "'", NodeText(v),
                      "is not a list of numbers", "[a, b, ...], each " + range.Describe());
   std::vector<double> out;
   for (std::size_t i = 0; i < v.size(); ++i)
-    out.push_back(ScalarNumber(v[i], file_, KeyPath(key) + "[" + std::to_string(i) + "]", range));
+    out.push_back(NumberAt(v[i], KeyPath(key) + "[" + std::to_string(i) + "]", range));
   return out;
 }
 
-YamlMap YamlMap::Child(const std::string& key) { return YamlMap(Value(key), file_, KeyPath(key)); }
+YamlMap YamlMap::Child(const std::string& key) {
+  YamlMap child(Value(key), file_, KeyPath(key));
+  child.origins_ = origins_;
+  return child;
+}
+
+void YamlMap::SetOrigins(std::shared_ptr<const std::map<std::string, std::string>> origins) {
+  origins_ = std::move(origins);
+}
 
 void YamlMap::Finish() const {
   if (!node_.IsDefined() || !node_.IsMap()) return;
@@ -239,7 +268,7 @@ void YamlMap::Finish() const {
     if (std::find(known_.begin(), known_.end(), name) != known_.end()) continue;
     std::string list;
     for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
-    throw InputError({file_, NodeLine(it->first)},
+    throw InputError(Loc(KeyPath(name), it->first),
                      "key '" + KeyPath(name) + "' is not a known key; allowed: " +
                          (list.empty() ? std::string("no keys here") : "one of " + list));
   }

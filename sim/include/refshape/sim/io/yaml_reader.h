@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <initializer_list>
 #include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -32,6 +34,10 @@ struct Range {
   static Range NonNegative(std::string unit = {}) { return {0.0, kInf, false, false, std::move(unit)}; }
   static Range Closed(double lo, double hi, std::string unit = {}) {
     return {lo, hi, false, false, std::move(unit)};
+  }
+  // (lo, hi]
+  static Range OpenClosed(double lo, double hi, std::string unit = {}) {
+    return {lo, hi, true, false, std::move(unit)};
   }
   static Range Any(std::string unit = {}) { return {-kInf, kInf, false, false, std::move(unit)}; }
 
@@ -60,7 +66,7 @@ class YamlMap {
   bool Has(const std::string& key);  // also declares the key as known
   std::string KeyPath(const std::string& key) const;
   int LineOf(const std::string& key) const;  // 1-based line of the value, 0 if absent
-  InputLocation Where(const std::string& key) const { return {file_, LineOf(key)}; }
+  InputLocation Where(const std::string& key) const { return Loc(KeyPath(key), RawConst(key)); }
 
   double Number(const std::string& key, double fallback, const Range& range);
   double RequiredNumber(const std::string& key, const Range& range);
@@ -86,16 +92,25 @@ class YamlMap {
   const std::string& path() const { return path_; }
 
   // Checks one scalar node as a number in range; `key_path` for messages.
-  static double ScalarNumber(const YAML::Node& value, const std::string& file,
+  static double ScalarNumber(const YAML::Node& value, const InputLocation& where,
                              const std::string& key_path, const Range& range);
+  double NumberAt(const YAML::Node& value, const std::string& key_path, const Range& range) const;
+
+  // Key paths whose values came from elsewhere (e.g. "--set strategy.shaper.k"): errors under such a
+  // path name that origin instead of a file line. Inherited by Child().
+  void SetOrigins(std::shared_ptr<const std::map<std::string, std::string>> origins);
+  // Where a value at `key_path` is reported.
+  InputLocation Loc(const std::string& key_path, const YAML::Node& value) const;
 
  private:
   YAML::Node Value(const std::string& key);
+  YAML::Node RawConst(const std::string& key) const;
 
   YAML::Node node_;
   std::string file_;
   std::string path_;
   std::vector<std::string> known_;
+  std::shared_ptr<const std::map<std::string, std::string>> origins_;
 };
 
 // The text of a node for messages: scalars as written, collections in flow style.

@@ -1,0 +1,114 @@
+// Scenario loading: defaults, strictness, ranges, --set overrides, the resolved round trip.
+#include "refshape/sim/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "refshape/sim/io/input_error.h"
+
+namespace refshape::sim {
+namespace {
+namespace fs = std::filesystem;
+
+class ScenarioTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("refshape_scenario_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "robot.yaml") << "# placeholder profile\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path Write(const std::string& text) {
+    const fs::path p = dir_ / "s.yaml";
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::string ErrorOf(const std::string& text, const std::vector<Override>& o = {}) {
+    try {
+      LoadScenario(Write(text), o);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  fs::path dir_;
+};
+
+TEST_F(ScenarioTest, FixedKeyPathsAndDefaults) {
+  const Scenario s = LoadScenario(Write(
+      "seed: 7\nduration: 2.5\nrobot: robot.yaml\ntrajectory:\n  start: [-0.852, 0.094, 0.501]\n"
+      "  end: [-0.852, -0.100, 0.501]\n  contact_velocity: 0.2\nobstacle:\n  type: forearm\n"
+      "strategy:\n  type: shaper\n  shaper: {fth: 0.4, k: [10, 20, 30], ko: 60, delta: 0.5, switching: cubic}\n"));
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.duration, 2.5);
+  EXPECT_EQ(s.robot, fs::absolute(dir_ / "robot.yaml").lexically_normal());
+  EXPECT_EQ(*s.trajectory.contact_velocity, 0.2);
+  EXPECT_NEAR(s.trajectory.MotionDuration(), 1.875 * 0.194 / 0.2, 1e-12);
+  EXPECT_EQ(s.obstacle.type, "forearm");
+  EXPECT_EQ(s.strategy.shaper.k, Vec3(10, 20, 30));
+  EXPECT_EQ(s.strategy.shaper.ko, Vec3::Constant(60));
+  EXPECT_EQ(s.strategy.shaper.switching, shaper::Switching::kCubic);
+  EXPECT_EQ(s.physics.dt, 1e-3);          // default
+  EXPECT_EQ(s.sensor.resolution, 0.0025);  // default
+}
+
+TEST_F(ScenarioTest, ErrorsNameFileLineKeyValueAndAllowed) {
+  EXPECT_EQ(ErrorOf("robot: robot.yaml\nstrategy:\n  shaper:\n    k: -1\n"),
+            (dir_ / "s.yaml").string() +
+                ":4: key 'strategy.shaper.k': value '-1' is out of range; allowed: a finite number > 0 (N*s/m)");
+  EXPECT_NE(ErrorOf("robot: robot.yaml\nobstacle:\n  type: wall\n").find(":3: key 'obstacle.type': value 'wall' is not a known choice; allowed: one of box, forearm, none"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\ntrajectory:\n  contact_velocty: 0.1\n").find(":3: key 'trajectory.contact_velocty' is not a known key"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\ntrajectory: {contact_velocity: 0.1, duration: 3}\n").find("exactly one of them"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("robot: nothere.yaml\n").find(":1: key 'robot': value 'nothere.yaml' does not name an existing file"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\nduration: -1\n").find("key 'duration'"), std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\nphysics: {substeps: 1.5}\n").find("not a whole number"), std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\ntrajectory:\n  start: [1, 2]\n").find(":3: key 'trajectory.start'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\nsensor: {noise: abc}\n").find("value 'abc' is not a finite number"),
+            std::string::npos);
+}
+
+TEST_F(ScenarioTest, OverridesApplyAndAreNamedInErrors) {
+  const fs::path p = Write("robot: robot.yaml\nstrategy:\n  shaper: {k: 50}\n");
+  const Scenario s = LoadScenario(p, {ParseOverride("strategy.shaper.k=20"),
+                                      ParseOverride("trajectory.end=[-0.852,-0.1,0.6]"),
+                                      ParseOverride("obstacle.box.stiffness=1e4")});
+  EXPECT_EQ(s.strategy.shaper.k, Vec3::Constant(20));
+  EXPECT_EQ(s.trajectory.end, Vec3(-0.852, -0.1, 0.6));
+  EXPECT_EQ(s.obstacle.box.stiffness, 1e4);
+  EXPECT_EQ(ErrorOf("robot: robot.yaml\n", {ParseOverride("strategy.shaper.ko=-3")}),
+            "--set strategy.shaper.ko: key 'strategy.shaper.ko': value '-3' is out of range; allowed: a "
+            "finite number > 0 (1/(N*s))");
+  EXPECT_NE(ErrorOf("robot: robot.yaml\n", {ParseOverride("strategy.shapr.k=3")}).find("'strategy.shapr' is not a known key"),
+            std::string::npos);
+  try {
+    ParseOverride("novalue");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not of the form key.path=VALUE"), std::string::npos);
+  }
+}
+
+TEST_F(ScenarioTest, ResolvedScenarioRoundTripsExactly) {
+  const Scenario a = LoadScenario(Write(
+      "robot: robot.yaml\nseed: 3\ntrajectory: {duration: 2.1, hold: 0.1}\nobstacle: {type: none}\n"
+      "strategy: {type: none, shaper: {k: [1.1, 2.2, 3.3]}}\nsensor: {bias: [0.01, 0, -0.02], delay: 0.003}\n"));
+  const std::string yaml = ResolvedScenarioYaml(a);
+  std::ofstream(dir_ / "r.yaml") << yaml;
+  const Scenario b = LoadScenario(dir_ / "r.yaml");
+  EXPECT_EQ(ResolvedScenarioYaml(b), yaml);
+  EXPECT_EQ(b.strategy.shaper.k, Vec3(1.1, 2.2, 3.3));
+  EXPECT_EQ(*b.trajectory.duration, 2.1);
+  EXPECT_FALSE(b.trajectory.contact_velocity.has_value());
+  EXPECT_EQ(b.sensor.bias, Vec3(0.01, 0, -0.02));
+  EXPECT_EQ(b.seed, 3u);
+}
+
+}  // namespace
+}  // namespace refshape::sim
