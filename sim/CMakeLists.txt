@@ -9,7 +9,8 @@ add_library(refshape_sim
   src/robot_profile.cc
   src/scenario.cc
   src/sensor_model.cc
-  src/metrics.cc)
+  src/metrics.cc
+  src/run_writer.cc)
 add_library(refshape::sim ALIAS refshape_sim)
 target_include_directories(refshape_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(refshape_sim

@@ -119,7 +119,7 @@ void Visit(A& a, BoxConfig& c) {
 }
 
 template <class A>
-void Visit(A& a, ForearmConfig& c) {
+void Visit(A& a, ForearmObstacleConfig& c) {
   a.Triple("center", c.center, kPos);
   a.Triple("rpy", c.rpy, kAngle);
   a.Number("radius", c.radius, Range::OpenClosed(0.0, 0.5, "m"));

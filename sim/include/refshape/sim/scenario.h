@@ -54,11 +54,11 @@ struct ObstacleMotionConfig {
 // Human forearm proxy: a capsule of the ISO/TS 15066 lower-arm effective mass on a spring-damper to
 // the world (the rest of the human), with compliant skin. Defaults: MODELS.md (L-grade; calibrated
 // values live in the shipped scenarios).
-struct ForearmConfig {
+struct ForearmObstacleConfig {
   Vec3 center{-0.852, -0.048, 0.501};  // capsule centre at rest [m]: skin at y = -0.013
   Vec3 rpy{0.0, 1.5707963267948966, 0.0};  // capsule axis = local z; default: along world x
   double radius = 0.035;               // [m]
-  double length = 0.26;                // between the sphere centres [m]
+  double length = 0.26;                // end to end [m] (> 2 radius)
   double mass = 2.0;                   // effective mass m_H [kg]
   double mount_stiffness = 4.0e4;      // spring to the world [N/m] (ISO/TS 15066 K, lower arm)
   double mount_damping = 170.0;        // [N s/m] (zeta ~0.3)
@@ -71,7 +71,7 @@ struct ForearmConfig {
 struct ObstacleConfig {
   std::string type = "box";  // box | forearm | none
   BoxConfig box;
-  ForearmConfig forearm;
+  ForearmObstacleConfig forearm;
 };
 
 // Fingertip sensor model (OptoForce defaults, MODELS.md): the true force of the environment on each
