@@ -6,7 +6,7 @@ add_custom_target(refshape_version
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/version.h
   COMMENT "Stamping the git revision")
 
-add_executable(refshape cli/main.cc)
+add_executable(refshape cli/main.cc cli/commands.cc)
 target_include_directories(refshape PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_dependencies(refshape refshape_version)
 target_link_libraries(refshape PRIVATE refshape::sim CLI11::CLI11 refshape::warnings)

@@ -2,29 +2,17 @@
 // Exit codes: 0 success; 1 the run itself failed; 2 bad input or usage (one stderr line).
 #include <CLI/CLI.hpp>
 
-#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <string>
 
+#include "commands.h"
 #include "refshape/sim/io/input_error.h"
-#include "refshape/sim/replay.h"
 #include "version.h"
 
 namespace {
-
 constexpr int kExitRunFailed = 1;
 constexpr int kExitBadInput = 2;
-
-int CmdShape(const std::string& params, const std::string& input, const std::string& output) {
-  const refshape::shaper::ShaperParams p = refshape::sim::LoadShaperParamsFile(params);
-  const refshape::sim::ReplaySummary s = refshape::sim::ReplayForceLog(p, input, output);
-  std::fprintf(stderr, "refshape shape: %zu samples -> %s (%s)\n", s.rows, output.c_str(),
-               s.latched ? ("latched at t = " + std::to_string(s.t_contact) + " s").c_str()
-                         : "never latched");
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -33,13 +21,27 @@ int main(int argc, char** argv) {
   bool show_version = false;
   app.add_flag("--version", show_version, "Print the version and exit");
 
-  std::string params, input, output;
-  CLI::App* shape = app.add_subcommand(
-      "shape", "Offline replay of a force log through the reference shaper");
-  shape->add_option("--params", params, "Shaper parameters (YAML: fth, k, ko, delta, switching)")
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+
+  refshape::cli::ShapeArgs shape_args;
+  CLI::App* shape = app.add_subcommand("shape", "Offline replay of a force log through the reference shaper");
+  shape->add_option("--params", shape_args.params, "Shaper parameters (YAML: fth, k, ko, delta, switching)")
       ->required();
-  shape->add_option("--input", input, "Input CSV with t,sn_x,sn_y,sn_z,f_x,f_y,f_z")->required();
-  shape->add_option("--output", output, "Output CSV (sd, x, z, If, latched per sample)")->required();
+  shape->add_option("--input", shape_args.input, "Input CSV with t,sn_x,sn_y,sn_z,f_x,f_y,f_z")->required();
+  shape->add_option("--output", shape_args.output, "Output CSV (sd, x, z, If, latched per sample)")->required();
+
+  refshape::cli::RunArgs run_args;
+  run_args.command_line = command_line;
+  CLI::App* run = app.add_subcommand("run", "Simulate one scenario and write its run folder");
+  run->add_option("scenario", run_args.scenario, "Scenario YAML")->required();
+  run->add_option("--set", run_args.sets, "Override a scenario key: key.path=VALUE (YAML flow value)");
+  run->add_option("--out", run_args.out, "Output folder (default: runs/<scenario name>)");
+
+  refshape::cli::ValidateArgs validate_args;
+  CLI::App* validate = app.add_subcommand("validate", "Parse and check a scenario; run nothing");
+  validate->add_option("file", validate_args.file, "Scenario YAML")->required();
+  validate->add_option("--set", validate_args.sets, "Override a key: key.path=VALUE");
 
   try {
     app.parse(argc, argv);
@@ -57,7 +59,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
-    if (*shape) return CmdShape(params, input, output);
+    if (*shape) return refshape::cli::Shape(shape_args);
+    if (*run) return refshape::cli::Run(run_args);
+    if (*validate) return refshape::cli::Validate(validate_args);
     std::cerr << "refshape: usage error: no subcommand given (see refshape --help)\n";
     return kExitBadInput;
   } catch (const refshape::sim::InputError& e) {

@@ -1,0 +1,29 @@
+// The subcommands of `refshape`. Each returns the process exit code (0 ok, 1 the run failed) and
+// throws refshape::sim::InputError for bad input (main turns it into one stderr line and exit 2).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace refshape::cli {
+
+struct ShapeArgs {
+  std::string params, input, output;
+};
+int Shape(const ShapeArgs& args);
+
+struct RunArgs {
+  std::string scenario;
+  std::vector<std::string> sets;  // key.path=VALUE
+  std::string out;                // default: runs/<scenario name>
+  std::string command_line;
+};
+int Run(const RunArgs& args);
+
+struct ValidateArgs {
+  std::string file;
+  std::vector<std::string> sets;
+};
+int Validate(const ValidateArgs& args);
+
+}  // namespace refshape::cli
