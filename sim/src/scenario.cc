@@ -217,6 +217,12 @@ void ApplyOverride(YAML::Node root, const Override& o) {
     node.reset(next);
   }
   node[keys.back()] = value;
+  // trajectory.duration and trajectory.contact_velocity exclude each other: overriding one replaces
+  // the other (the file may give either).
+  if (keys.size() == 2 && keys[0] == "trajectory") {
+    if (keys[1] == "duration") node.remove("contact_velocity");
+    if (keys[1] == "contact_velocity") node.remove("duration");
+  }
 }
 
 }  // namespace

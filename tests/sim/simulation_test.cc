@@ -1,0 +1,224 @@
+// Validation of the simulated robot as a whole (issue 3): the physics, not just "it runs".
+// Uses the shipped robot (robots/lwr4plus_shadow_lite) and scenarios.
+#include "refshape/sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "refshape/sim/embedded_controller.h"
+#include "refshape/sim/io/input_error.h"
+#include "refshape/sim/plant.h"
+#include "refshape/sim/robot_model.h"
+#include "refshape/sim/robot_profile.h"
+#include "refshape/sim/urdf_loader.h"
+
+namespace refshape::sim {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kSource = REFSHAPE_SOURCE_DIR;
+
+Scenario Wood(std::vector<Override> extra = {}) {
+  return LoadScenario(kSource / "scenarios" / "wood_contact.yaml", extra);
+}
+
+struct ShippedRobot {
+  RobotProfile profile;
+  RobotDescription description;
+  Eigen::VectorXd q_home;
+  ShippedRobot() {
+    profile = LoadRobotProfile(kSource / "robots" / "lwr4plus_shadow_lite" / "profile.yaml");
+    description = LoadRobotDescription(profile.urdf);
+    FreezeJoints(description, profile.frozen_joints);
+    q_home.resize(static_cast<Eigen::Index>(profile.arm_joints.size()));
+    for (std::size_t i = 0; i < profile.arm_joints.size(); ++i)
+      q_home[static_cast<Eigen::Index>(i)] = profile.home.at(profile.arm_joints[i]);
+  }
+};
+
+// The controller's own model holds the Bullet plant still: gravity compensation without PD.
+TEST(SimulationValidation, GravityHoldWithoutPdDriftsLessThanAMicroradian) {
+  ShippedRobot r;
+  Plant plant(r.description, r.profile.X_WB, PhysicsConfig{});
+  RobotModelOptions o;
+  o.X_WB = r.profile.X_WB;
+  RobotModel model(r.description, o);
+  plant.SetState(r.q_home, Eigen::VectorXd::Zero(r.q_home.size()));
+  Eigen::VectorXd g(r.q_home.size());
+  for (int i = 0; i < 2000; ++i) {  // 2 s
+    model.Gravity(plant.q(), g);
+    plant.SetJointTorques(g);
+    plant.Step();
+  }
+  const double drift = (plant.q() - r.q_home).cwiseAbs().maxCoeff();
+  EXPECT_LT(drift, 1e-6) << "max joint drift after 2 s [rad]";
+  RecordProperty("gravity_hold_drift_rad", std::to_string(drift));
+}
+
+TEST(SimulationValidation, NominalTrackingWithoutContactIsBelowOneMillimetreRms) {
+  const Scenario s = Wood({ParseOverride("obstacle.type=none"), ParseOverride("duration=4.5")});
+  Simulation sim(s);
+  const SimulationResult r = sim.Run();
+  ASSERT_TRUE(r.ok()) << r.status;
+  EXPECT_LT(r.metrics.tracking_rms_before_contact, 1e-3);
+  // ...and the point ends where the nominal ends.
+  EXPECT_LT((r.record.ticks.back().s - s.trajectory.end).norm(), 1e-3);
+  RecordProperty("tracking_rms_m", std::to_string(r.metrics.tracking_rms_before_contact));
+}
+
+TEST(SimulationValidation, SpeedAtFirstTouchIsTheRequestedContactVelocity) {
+  for (double v : {0.1, 0.2}) {
+    const Scenario s = Wood({ParseOverride("trajectory.contact_velocity=" + std::to_string(v)),
+                             ParseOverride("duration=3")});
+    Simulation sim(s);
+    const SimulationResult r = sim.Run();
+    ASSERT_TRUE(r.ok()) << r.status;
+    ASSERT_FALSE(std::isnan(r.metrics.t_contact));
+    const auto& ticks = r.record.ticks;
+    const std::size_t i = static_cast<std::size_t>(std::lround(r.metrics.t_contact / s.physics.dt));
+    ASSERT_GT(i, 2u);
+    const double speed = (ticks[i - 1].s - ticks[i - 2].s).norm() / s.physics.dt;
+    EXPECT_NEAR(speed, v, 0.05 * v) << "contact velocity " << v;
+  }
+}
+
+TEST(SimulationValidation, SensorForcePointsAwayFromTheObstacle) {
+  Simulation sim(Wood({ParseOverride("duration=2.4")}));
+  const SimulationResult r = sim.Run();
+  ASSERT_TRUE(r.ok()) << r.status;
+  ASSERT_GT(r.metrics.peak_force, 1.0);
+  for (const TickSample& k : r.record.ticks) {
+    if (k.f_true.norm() < 0.5) continue;
+    // The surface faces +y: the environment pushes the robot along +y.
+    EXPECT_GT(k.f_true.y(), 0.8 * k.f_true.norm()) << "t = " << k.t;
+    EXPECT_GT(k.contact_normal.y(), 0.99) << "t = " << k.t;
+  }
+}
+
+// A fingertip pressed statically into a compliant box: F = k * depth, and the controller's torques
+// balance the contact force: tau_pd + J^T F = 0 with tau_pd = tau - G(q).
+TEST(SimulationValidation, StaticPressGivesStiffnessTimesDepthAndTorqueBalance) {
+  const double k_box = 2.0e4, k_dome = 2.0e4;  // in series: 1e4 N/m
+  // The nominal ends with the dome 2 mm inside the face (face y = -0.013, dome centre commanded to
+  // y = -0.005, radius 10 mm): the position controller presses and stays.
+  const Scenario s = Wood({ParseOverride("strategy.type=none"), ParseOverride("duration=4.5"),
+                           ParseOverride("trajectory.end=[-0.852,-0.005,0.501]"),
+                           ParseOverride("trajectory.duration=2.0"),
+                           ParseOverride("obstacle.box.stiffness=" + std::to_string(k_box)),
+                           ParseOverride("obstacle.box.damping=50"),
+                           ParseOverride("sensor.dome_stiffness=" + std::to_string(k_dome))});
+  Simulation sim(s);
+  const SimulationResult r = sim.Run();
+  ASSERT_TRUE(r.ok()) << r.status;
+  const TickSample& k = r.record.ticks.back();
+  const double k_series = 1.0 / (1.0 / k_box + 1.0 / k_dome);
+  ASSERT_GT(k.penetration, 1e-5);
+  // The normal component (the face normal is +y) is the spring; the rest is static friction.
+  EXPECT_NEAR(k.f_true.y(), k_series * k.penetration, 0.05 * k.f_true.y())
+      << "F = " << k.f_true.transpose() << " N, depth " << k.penetration << " m";
+  EXPECT_LE(std::hypot(k.f_true.x(), k.f_true.z()), 0.7 * k.f_true.y() + 1e-9) << "beyond the friction cone";
+  RecordProperty("static_press_force_N", std::to_string(k.f_true.y()));
+  RecordProperty("static_press_k_depth_N", std::to_string(k_series * k.penetration));
+
+  ShippedRobot robot;
+  RobotModelOptions o;
+  o.X_WB = robot.profile.X_WB;
+  RobotModel model(robot.description, o);
+  const std::size_t n = r.record.joint_names.size();
+  const std::size_t last = r.record.ticks.size() - 1;
+  Eigen::VectorXd q(n), tau(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    q[static_cast<Eigen::Index>(j)] = r.record.q[last * n + j];
+    tau[static_cast<Eigen::Index>(j)] = r.record.tau[last * n + j];
+  }
+  const int link = robot.description.LinkIndex(robot.profile.controlled_link);
+  const Eigen::MatrixXd J = model.PointJacobian(q, link, robot.profile.controlled_offset);
+  const Eigen::VectorXd residual = (tau - model.Gravity(q)) + J.transpose() * k.f_true;
+  const double scale = (J.transpose() * k.f_true).norm();
+  EXPECT_LT(residual.norm(), 0.05 * scale) << "residual " << residual.transpose() << " N m";
+  RecordProperty("torque_balance_relative_residual", std::to_string(residual.norm() / scale));
+}
+
+TEST(SimulationValidation, TwoRunsAreBitIdentical) {
+  const Scenario s = Wood({ParseOverride("duration=2.5")});
+  Simulation a(s), b(s);
+  const SimulationResult ra = a.Run(), rb = b.Run();
+  ASSERT_EQ(ra.record.ticks.size(), rb.record.ticks.size());
+  for (std::size_t i = 0; i < ra.record.ticks.size(); ++i) {
+    const TickSample &x = ra.record.ticks[i], &y = rb.record.ticks[i];
+    ASSERT_EQ(x.s, y.s) << i;
+    ASSERT_EQ(x.sd, y.sd) << i;
+    ASSERT_EQ(x.f_meas, y.f_meas) << i;
+    ASSERT_EQ(x.f_true, y.f_true) << i;
+  }
+  EXPECT_EQ(ra.record.q, rb.record.q);
+  EXPECT_EQ(ra.record.tau, rb.record.tau);
+}
+
+TEST(SimulationValidation, WithoutAReactionThePeakForceIsManyTimesTheShapers) {
+  const SimulationResult shaped = Simulation(Wood({ParseOverride("duration=3")})).Run();
+  const SimulationResult none =
+      Simulation(Wood({ParseOverride("duration=3"), ParseOverride("strategy.type=none")})).Run();
+  ASSERT_TRUE(shaped.ok()) << shaped.status;
+  // `none` keeps pushing toward the end point 87 mm behind the surface: the force grows until the
+  // joints saturate or the run ends; "many times" is taken as at least 5x.
+  EXPECT_GT(none.metrics.peak_force, 5.0 * shaped.metrics.peak_force)
+      << "none " << none.metrics.peak_force << " N, shaper " << shaped.metrics.peak_force << " N";
+}
+
+TEST(SimulationSetup, UnreachableStartIsABadInput) {
+  try {
+    Simulation sim(Wood({ParseOverride("trajectory.start=[3,0,0.5]")}));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'trajectory.start': value '[3, 0, 0.5]' is unreachable"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Moving the contact to another axis is a scenario change only. The finger points along -y; its
+// dome (r 10 mm) stands 3 mm proud of the finger (r 7 mm), so a small block below (surface facing
+// +z) or beside it (facing +x) is touched by the dome first.
+struct AxisCase {
+  const char* start;
+  const char* end;
+  const char* center;
+  const char* size;
+  int axis;  // the surface normal's world axis (+)
+};
+
+class ContactAxis : public ::testing::TestWithParam<AxisCase> {};
+
+TEST_P(ContactAxis, NeedsNoCodeChange) {
+  const AxisCase& c = GetParam();
+  const Scenario s = Wood({ParseOverride(std::string("trajectory.start=") + c.start),
+                           ParseOverride(std::string("trajectory.end=") + c.end),
+                           ParseOverride(std::string("obstacle.box.center=") + c.center),
+                           ParseOverride(std::string("obstacle.box.size=") + c.size),
+                           ParseOverride("duration=3")});
+  Simulation sim(s);
+  const SimulationResult r = sim.Run();
+  ASSERT_TRUE(r.ok()) << r.status;
+  ASSERT_FALSE(std::isnan(r.metrics.t_contact)) << "no contact";
+  ASSERT_FALSE(std::isnan(r.metrics.t_detect)) << "no detection";
+  const auto& ticks = r.record.ticks;
+  const std::size_t i = static_cast<std::size_t>(std::lround(r.metrics.t_contact / s.physics.dt));
+  EXPECT_GT(ticks[i].contact_normal[c.axis], 0.95) << "first-touch normal " << ticks[i].contact_normal.transpose();
+  EXPECT_GT(r.metrics.peak_force_axis[c.axis], 0.6 * r.metrics.peak_force);
+  EXPECT_GT(r.metrics.retraction_max, 0.0);  // the shaper yielded along the new normal
+  EXPECT_LT(r.metrics.peak_force, 100.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shipped, ContactAxis,
+    ::testing::Values(AxisCase{"[-0.852,0.094,0.56]", "[-0.852,0.094,0.46]", "[-0.852,0.089,0.479]",
+                               "[0.03,0.05,0.02]", 2},
+                      AxisCase{"[-0.80,0.094,0.501]", "[-0.90,0.094,0.501]", "[-0.872,0.089,0.501]",
+                               "[0.02,0.05,0.03]", 0}),
+    [](const auto& p) { return p.param.axis == 2 ? std::string("SurfaceFacingZ") : std::string("SurfaceFacingX"); });
+
+}  // namespace
+}  // namespace refshape::sim
