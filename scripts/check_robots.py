@@ -13,7 +13,9 @@ Independent of make_robots.py (reads only the files, with xml.etree). Per URDF:
     inertia symmetric positive definite with the triangle inequalities (Ixx + Iyy >= Izz, ...);
   - primitives have positive sizes; visual meshes exist (paths relative to the URDF), are binary
     STL, closed and outward (robot_meshes.check_closed_outward) with <= 5000 triangles;
-  - profile.yaml beside the URDF (if present) names only links/joints that exist.
+  - profile.yaml beside the URDF (if it names this URDF): links/joints exist, every movable joint
+    is driven or frozen, home and frozen angles inside the limits and consistent with <mimic>,
+    and an independent FK (from the XML) puts the controlled point at the paper's P0 (1e-4 m).
 """
 
 import glob
@@ -164,7 +166,8 @@ def check_urdf(path):
                     if not os.path.isfile(mp):
                         err(f"link {name}: mesh file {mp} does not exist")
                         continue
-                    errors.extend(f"{mp}: {p}" for p in check_mesh(mp))
+                    if mp not in _mesh_cache:  # report each file's problems once
+                        errors.extend(f"{mp}: {p}" for p in check_mesh(mp))
     errors.extend(check_profile(path, links, kinds))
     return errors
 
@@ -225,7 +228,81 @@ def check_profile(urdf_path, links, kinds):
     for j, v in p.get("home", {}).items():
         if not math.isfinite(v):
             errs.append(f"{prof}: home.{j} is not finite")
+    q = dict(p.get("frozen_joints", {}) or {})
+    q.update(p.get("home", {}))
+    root = ET.parse(urdf_path).getroot()
+    for j in root.findall("joint"):
+        lim, m = j.find("limit"), j.find("mimic")
+        name = j.get("name")
+        if name in q and lim is not None and j.get("type") == "revolute":
+            lo, hi = float(lim.get("lower")), float(lim.get("upper"))
+            if not lo <= q[name] <= hi:
+                errs.append(f"{prof}: {name} = {q[name]} outside [{lo}, {hi}]")
+        if m is not None and name in q and m.get("joint") in q:
+            want = float(m.get("multiplier", 1)) * q[m.get("joint")] + float(m.get("offset", 0))
+            if abs(q[name] - want) > 1e-12:
+                errs.append(f"{prof}: {name} = {q[name]} breaks its mimic of {m.get('joint')}"
+                            f" (wants {want})")
+    bp = p["base_pose"]
+    X = fk(root, q, pose(bp["xyz"], bp["rpy"]))
+    cp = p["controlled_point"]
+    t = X[cp["link"]]
+    point = t[:3, :3] @ np.array(cp["offset"], dtype=float) + t[:3, 3]
+    err = np.linalg.norm(point - P0)
+    print(f"     {os.path.basename(prof)}: FK(home) {cp['link']} = "
+          f"[{point[0]:.6f}, {point[1]:.6f}, {point[2]:.6f}] m (|error to P0| = {err:.1e} m),"
+          f" link z axis = [{t[0, 2]:.4f}, {t[1, 2]:.4f}, {t[2, 2]:.4f}]")
+    if err > 1e-4:
+        errs.append(f"{prof}: FK(home) puts {cp['link']} {err:.3g} m from P0 = {P0.tolist()}")
     return errs
+
+
+P0 = np.array([-0.852, 0.094, 0.501])  # the paper's start point (robots/README.md)
+
+
+def pose(xyz, rpy):
+    """4x4 of URDF origin: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, pch, y = rpy
+    cx, sx, cy, sy, cz, sz = (math.cos(r), math.sin(r), math.cos(pch), math.sin(pch),
+                              math.cos(y), math.sin(y))
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    t = np.eye(4)
+    t[:3, :3] = rz @ ry @ rx
+    t[:3, 3] = xyz
+    return t
+
+
+def fk(root, q, X_W_root):
+    """World pose of every link for joint values q (name -> rad; missing = 0), from the XML."""
+    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
+    X = {}
+
+    def world(link):
+        if link in X:
+            return X[link]
+        if link not in joints:
+            X[link] = X_W_root
+            return X_W_root
+        j = joints[link]
+        o = j.find("origin")
+        t = world(j.find("parent").get("link")) @ pose(
+            floats(o.get("xyz", "0 0 0"), 3) if o is not None else (0, 0, 0),
+            floats(o.get("rpy", "0 0 0"), 3) if o is not None else (0, 0, 0))
+        if j.get("type") in ("revolute", "continuous"):
+            a = np.array(floats(j.find("axis").get("xyz"), 3))
+            ang = q.get(j.get("name"), 0.0)
+            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+            r = np.eye(4)
+            r[:3, :3] = np.eye(3) + math.sin(ang) * k + (1 - math.cos(ang)) * (k @ k)
+            t = t @ r
+        X[link] = t
+        return t
+
+    for lk in root.findall("link"):
+        world(lk.get("name"))
+    return X
 
 
 def main(argv):
@@ -236,9 +313,10 @@ def main(argv):
         return 1
     errors = []
     for p in paths:
+        print(p)
         e = check_urdf(p)
         errors += e
-        print(f"{'FAIL' if e else 'ok  '} {p}")
+        print(f"  -> {'FAIL' if e else 'ok'}")
     for e in errors:
         print(e, file=sys.stderr)
     print(f"check_robots: {len(paths)} URDF files, {len(_mesh_cache)} meshes, "
