@@ -9,3 +9,16 @@ endif()
 if(REFSHAPE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
+
+# Physics: Bullet in DOUBLE precision. find_package(Bullet) would pick the single-precision libraries
+# and Debian's BulletConfig-float64.cmake has relative paths, so use pkg-config: bullet-float64 adds
+# -DBT_USE_DOUBLE_PRECISION together with the -float64 libraries (mixing the two is a silent ABI break).
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# URDF parsing. urdfdom logs through console_bridge (captured by the loader); its XML layer is
+# TinyXML 1, which the loader also uses for a pre-pass (file order of joints, line numbers).
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_library(REFSHAPE_TINYXML_LIBRARY tinyxml REQUIRED)
+find_path(REFSHAPE_TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
+# Collision meshes (convex hulls) and render visuals.
+find_package(assimp REQUIRED)

@@ -29,3 +29,7 @@ refshape_add_test(cli_tests
   SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc
   LIBS refshape::sim)
 add_dependencies(cli_tests refshape)
+
+refshape_add_test(sim_plant_tests
+  SOURCES sim/plant_test_util.cc sim/urdf_loader_test.cc
+  LIBS refshape::sim GTest::gmock)

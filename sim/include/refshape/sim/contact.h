@@ -1,0 +1,43 @@
+// Contact materials and contact readings of the Bullet plant (plain data, no Bullet types).
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+
+namespace refshape::sim {
+
+// A body's compliant-contact material, SI units.
+//
+// Bullet turns the pair's values into an implicit spring-damper on each contact's normal row
+// (erp = dt k / (dt k + c), cfm = 1 / (dt k + c)): at rest F_n = k depth. For a PAIR of bodies
+//   k_pair  = 1 / (1/k_A + 1/k_B)      stiffness in series (an infinite k is rigid)
+//   c_pair  = c_A + c_B                damping adds
+//   mu_pair = mu_A * mu_B              friction multiplies (Bullet's rule)
+// so give the robot's links friction 1 (the default) and the obstacle the pair's coefficient.
+// If neither body is compliant (both k infinite) the contact is Bullet's rigid ERP contact.
+struct ContactMaterial {
+  double stiffness = std::numeric_limits<double>::infinity();  // k [N/m], > 0; inf = rigid
+  double damping = 0.0;                                        // c [N s/m], >= 0
+  double friction = 1.0;                                       // mu [-], >= 0
+};
+
+// The OptoForce dome default (MODELS.md: 2e4 N/m, 20 N s/m, estimates).
+inline ContactMaterial OptoForceDomeMaterial() { return {2.0e4, 20.0, 1.0}; }
+
+// What one body felt during the last Plant::Step(), from every contact manifold it is part of.
+struct ContactReading {
+  // Force exerted BY everything else ON this body, world frame [N]: the normal impulse plus both
+  // friction impulses of every contact point, summed over all manifolds and all substeps of the step,
+  // divided by the step's dt (the mean force over the step).
+  Eigen::Vector3d F_W = Eigen::Vector3d::Zero();
+  // Normal-impulse-weighted mean contact point (midway between the two bodies' surface points)
+  // and mean contact normal (unit, pointing INTO this body, i.e. the direction it is pushed) [m, -],
+  // from the last substep; zero when not in contact.
+  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n_W = Eigen::Vector3d::Zero();
+  double penetration = 0.0;  // deepest penetration over the contact points of the last substep [m], >= 0
+  int num_points = 0;        // contact points with a positive normal impulse in the last substep
+  bool in_contact = false;   // num_points > 0
+};
+
+}  // namespace refshape::sim

@@ -1,0 +1,139 @@
+// Plant: the simulated world. Bullet 3.24 Featherstone multibody in double precision, built from a
+// RobotDescription on a fixed base, plus obstacles built in code (a static box, a forearm proxy).
+// No Bullet type appears here (pimpl); see sim/README.md for the validation numbers.
+//
+// Robot dynamics (Bullet's articulated-body algorithm, semi-implicit Euler, step h = dt/substeps):
+//   M(q) q'' + c(q, q') + g(q) = tau + sum_k J_k(q)^T F_k          (no link or joint damping:
+//   URDF <dynamics> damping/friction are NOT applied; a controller adds such terms itself)
+// Generalised coordinates q: one per movable joint, in RobotDescription::MovableJoints() order;
+// revolute/continuous in rad (positive = right-handed about the joint axis), prismatic in m along
+// the axis. tau: N m or N. Limited joints get a joint-limit constraint (unilateral, rigid).
+//
+// Construction recipe (BULLET.md): each Bullet link frame is the link's COM frame with principal
+// axes (X_LC below), the description's link frames are recovered exactly from it; fixed joints of
+// the description are Bullet fixed links (so every description link has a pose); one compound
+// shape per link, box/cylinder margin 1 mm, convex-hull meshes inflated by a 1 mm margin; no
+// self-collision; no sleeping; split impulse off; relative contact-breaking threshold off (the
+// absolute PhysicsConfig::contact_breaking_threshold is used); 2 friction directions;
+// least-squares residual threshold 1e-7, erp2 0.2, global cfm 0.
+//
+// Contact: compliant, in SI units (contact.h: series stiffness, added damping, product friction).
+// Forces are reported as the force of the ENVIRONMENT ON the body, world frame, mean over the step.
+//
+// Phases: the constructor and Add*/Set*Material are setup (they may allocate and throw
+// std::invalid_argument / InputError). SetJointTorques, Step and the getters are per tick: they do
+// not throw and, after the first few steps have sized Bullet's internal pools, do not allocate
+// (tests/sim/plant_alloc_test.cc counts operator new and Bullet's allocator).
+//
+// Determinism: a plant built the same way and driven with the same torques gives bit-identical
+// trajectories. One Plant per thread; every Plant owns its whole Bullet world. Bullet's contact
+// breaking threshold is a process-wide global: all Plants of a process must use the same value
+// (the constructor throws otherwise).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <functional>
+#include <memory>
+
+#include "refshape/sim/contact.h"
+#include "refshape/sim/robot_description.h"
+
+namespace refshape::sim {
+
+struct PhysicsConfig {
+  double dt = 1e-3;        // one Step [s], > 0 and <= 0.1
+  int substeps = 1;        // Bullet steps per Step (h = dt / substeps), 1..1000
+  int solver_iterations = 50;
+  double gravity = 9.81;   // [m/s^2] along -z of the world, >= 0
+  double contact_breaking_threshold = 0.001;  // [m] absolute, > 0 (contact points kept up to this gap)
+  // Material of every robot link until SetLinkContactMaterial: rigid, friction 1 (so that a pair's
+  // friction is the obstacle's), zero own damping.
+  ContactMaterial link_material{};
+};
+
+// The human-forearm proxy (ISO/TS 15066 lower-arm figures as defaults, MODELS.md): a capsule of
+// mass m on a translational spring-damper to a world anchor; rotation is locked (it only translates)
+// and gravity does not act on it (the rest of the arm carries its weight).
+//   m p'' = -K (p - p_A(t)) - C (p' - p_A'(t)) + F_contact        (per world axis, K and C diagonal)
+// The spring-damper force is applied explicitly at the start of every substep (stable while
+// h sqrt(K/m) << 2 and h C/m << 2; the defaults give 0.14).
+// Anchor motion: p_A(t) = p_A0 + v_A * clamp(t - t0, 0, T): at rest, then constant velocity v_A for
+// T seconds from t0 (e.g. moving toward the robot), then at rest again. Or give anchor_profile.
+struct ForearmConfig {
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  // capsule pose at rest; its axis is local z
+  double radius = 0.035;   // [m]
+  double length = 0.26;    // [m] end to end (cylindrical part = length - 2 radius), > 2 radius
+  double mass = 2.0;       // effective mass m_H [kg]
+  Eigen::Vector3d stiffness = Eigen::Vector3d::Constant(4.0e4);  // K [N/m] per world axis, > 0
+  Eigen::Vector3d damping = Eigen::Vector3d::Constant(200.0);    // C [N s/m] per world axis, >= 0
+  // Skin contact (L: to be calibrated; the tissue is much softer than K at ~1 N).
+  ContactMaterial skin{1.0e4, 50.0, 0.6};
+  Eigen::Vector3d anchor_velocity_W = Eigen::Vector3d::Zero();  // v_A [m/s]
+  double motion_start = 0.0;     // t0 [s], plant time
+  double motion_duration = 0.0;  // T [s], >= 0
+  // Optional: overrides the ramp above. Called once per substep with the plant time t [s]; writes
+  // the anchor's displacement from its rest position and its velocity (world frame). Must not
+  // allocate or throw.
+  std::function<void(double t, Eigen::Vector3d* dp_WA, Eigen::Vector3d* v_WA)> anchor_profile;
+};
+
+class Plant {
+ public:
+  // X_WB: pose of the root link's frame in the world. Throws InputError (file = description.source)
+  // for a description the plant cannot build (mimic joints, unreadable meshes) and
+  // std::invalid_argument for an out-of-range PhysicsConfig field (named in the message).
+  Plant(const RobotDescription& description, const Eigen::Isometry3d& X_WB,
+        const PhysicsConfig& config = {});
+  ~Plant();
+  Plant(Plant&&) noexcept;
+  Plant& operator=(Plant&&) noexcept;
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  int num_dofs() const;   // movable joints, RobotDescription::MovableJoints() order
+  int num_links() const;  // description links (the link_index of LinkPose/LinkContact)
+  double time() const;    // simulated time [s], advanced by Step
+  const PhysicsConfig& config() const;
+  const RobotDescription& description() const;
+
+  // Sets q [rad|m] and q' [rad/s|m/s] (sizes num_dofs(); throws std::invalid_argument otherwise) and
+  // updates every pose; the contact readings are cleared.
+  void SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  // Generalised forces [N m | N] for the next Step only (held over its substeps). Returns false and
+  // applies nothing if the size is not num_dofs() or a value is not finite.
+  bool SetJointTorques(const Eigen::VectorXd& tau);
+  // Advances dt: for each substep, applies the joint torques and the forearm spring-dampers, steps
+  // Bullet by h and accumulates the contact impulses; then refreshes poses, q, q' and the readings.
+  void Step();
+
+  const Eigen::VectorXd& q() const;
+  const Eigen::VectorXd& qd() const;
+  // X_WL: pose of description link `link_index` in the world, in its URDF frame (not the COM frame).
+  Eigen::Isometry3d LinkPose(int link_index) const;
+  // Contact felt by that link in the last Step (zero for a link without collision geometry).
+  const ContactReading& LinkContact(int link_index) const;
+  // Setup: the link's compliant-contact material (e.g. OptoForceDomeMaterial() for sensor links).
+  // Throws std::invalid_argument for a bad index, a link without collision geometry or a bad value.
+  void SetLinkContactMaterial(int link_index, const ContactMaterial& material);
+
+  // Obstacles (setup). Each returns an obstacle id 0, 1, ... in order of creation.
+  // A static box: centre pose X_WO, full extents `size` [m] (> 0).
+  int AddStaticBox(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& size,
+                   const ContactMaterial& material);
+  int AddForearmProxy(const ForearmConfig& config);
+  Eigen::Isometry3d ObstaclePose(int id) const;
+  Eigen::Vector3d ObstacleVelocity(int id) const;  // linear velocity of its centre [m/s], world
+  // For a forearm: the current spring anchor position p_A(t) [m] (the rest position of its centre).
+  Eigen::Vector3d ForearmAnchor(int id) const;
+  const ContactReading& ObstacleContact(int id) const;
+
+  // False once any q, q' or obstacle position/velocity is NaN or infinite (the run has diverged).
+  bool StateFinite() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace refshape::sim

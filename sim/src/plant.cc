@@ -1,0 +1,682 @@
+#include "refshape/sim/plant.h"
+
+#include <BulletCollision/CollisionShapes/btCapsuleShape.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "refshape/sim/io/input_error.h"
+
+#ifndef BT_USE_DOUBLE_PRECISION
+#error "refshape's plant must be built against Bullet's double-precision (float64) build"
+#endif
+
+namespace refshape::sim {
+namespace {
+
+constexpr double kShapeMargin = 0.001;  // [m] boxes, cylinders, hulls (Bullet's 0.04 default is huge)
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+btTransform ToBt(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.linear());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(X.translation()));
+}
+
+Eigen::Isometry3d ToEigen(const btTransform& T) {
+  const btQuaternion q = T.getRotation();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  X.translation() = ToEigen(T.getOrigin());
+  return X;
+}
+
+btQuaternion ToBtQuat(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  return btQuaternion(q.x(), q.y(), q.z(), q.w());
+}
+
+void CheckMaterial(const ContactMaterial& m, const std::string& who) {
+  if (!(m.stiffness > 0) || std::isnan(m.stiffness))
+    throw std::invalid_argument(who + ": contact stiffness " + std::to_string(m.stiffness) +
+                                " is not allowed; allowed: > 0 N/m (inf = rigid)");
+  if (!(m.damping >= 0) || !std::isfinite(m.damping))
+    throw std::invalid_argument(who + ": contact damping " + std::to_string(m.damping) +
+                                " is not allowed; allowed: finite >= 0 N s/m");
+  if (!(m.friction >= 0) || !std::isfinite(m.friction))
+    throw std::invalid_argument(who + ": friction " + std::to_string(m.friction) +
+                                " is not allowed; allowed: finite >= 0");
+}
+
+void ApplyMaterial(btCollisionObject* o, const ContactMaterial& m) {
+  o->setFriction(m.friction);
+  o->setRollingFriction(0.0);
+  o->setSpinningFriction(0.0);
+  if (std::isfinite(m.stiffness)) {
+    o->setContactStiffnessAndDamping(m.stiffness, m.damping);
+  } else {
+    // Rigid: infinite stiffness in series; its damping still adds to a compliant partner's.
+    o->setContactStiffnessAndDamping(BT_LARGE_FLOAT, m.damping);
+    o->setCollisionFlags(o->getCollisionFlags() &
+                         ~btCollisionObject::CF_HAS_CONTACT_STIFFNESS_DAMPING);
+  }
+}
+
+void CheckConfig(const PhysicsConfig& c) {
+  auto bad = [](const std::string& field, double v, const std::string& allowed) {
+    throw std::invalid_argument("PhysicsConfig." + field + " = " + std::to_string(v) +
+                                " is not allowed; allowed: " + allowed);
+  };
+  if (!(c.dt > 0 && c.dt <= 0.1)) bad("dt", c.dt, "0 < dt <= 0.1 s");
+  if (c.substeps < 1 || c.substeps > 1000) bad("substeps", c.substeps, "1..1000");
+  if (c.solver_iterations < 1 || c.solver_iterations > 10000)
+    bad("solver_iterations", c.solver_iterations, "1..10000");
+  if (!(c.gravity >= 0) || !std::isfinite(c.gravity)) bad("gravity", c.gravity, "finite >= 0 m/s^2");
+  if (!(c.contact_breaking_threshold > 0 && c.contact_breaking_threshold < 0.1))
+    bad("contact_breaking_threshold", c.contact_breaking_threshold, "0 < value < 0.1 m");
+  CheckMaterial(c.link_material, "PhysicsConfig.link_material");
+}
+
+// Bullet's gContactBreakingThreshold is one global for the whole process: set it once, and refuse
+// a later Plant that asks for a different value (changing it under a running plant in another
+// thread would be a data race and would silently change that plant's physics).
+void SetBreakingThreshold(double value) {
+  static std::mutex m;
+  static std::optional<double> set_value;
+  std::lock_guard<std::mutex> lock(m);
+  if (!set_value) {
+    gContactBreakingThreshold = value;
+    set_value = value;
+  } else if (*set_value != value) {
+    throw std::invalid_argument(
+        "PhysicsConfig.contact_breaking_threshold = " + std::to_string(value) +
+        " differs from the value already used in this process (" + std::to_string(*set_value) +
+        "); Bullet keeps it in a process-wide global; allowed: the same value for every Plant");
+  }
+}
+
+// Principal COM frame of a link: X_LC = inertial origin * R, with I = R diag(I_diag) R^T.
+void PrincipalFrame(const Inertial& in, Eigen::Isometry3d* X_LC, Eigen::Vector3d* I_diag) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(in.inertia);
+  Eigen::Matrix3d R = es.eigenvectors();
+  Eigen::Vector3d e = es.eigenvalues().cwiseMax(0.0);
+  if (in.inertia.isDiagonal(0.0)) {  // keep the URDF axes when there is nothing to diagonalise
+    R.setIdentity();
+    e = in.inertia.diagonal().cwiseMax(0.0);
+  }
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  *X_LC = in.origin;
+  X_LC->linear() = in.origin.linear() * R;
+  *I_diag = e;
+}
+
+}  // namespace
+
+struct Plant::Impl {
+  enum class ObstacleKind { kBox, kForearm };
+  struct Obstacle {
+    ObstacleKind kind = ObstacleKind::kBox;
+    std::unique_ptr<btCollisionShape> shape;
+    std::unique_ptr<btRigidBody> body;
+    ForearmConfig forearm;  // kForearm only
+    Eigen::Vector3d p_WA0 = Eigen::Vector3d::Zero();
+  };
+  // Per contact slot (links first, then obstacles): accumulators of one Step.
+  struct SlotScratch {
+    Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
+    Eigen::Vector3d weighted_point = Eigen::Vector3d::Zero();
+    Eigen::Vector3d weighted_normal = Eigen::Vector3d::Zero();
+    double weight = 0.0, penetration = 0.0;
+    int points = 0;
+  };
+
+  PhysicsConfig config;
+  RobotDescription description;
+  std::vector<int> dof_joint;   // joint index per dof
+  std::vector<Eigen::Isometry3d> X_LC, X_CL;  // per description link: principal COM frame in L, inverse
+
+  // Declaration order = reverse destruction order: the world goes first (see ~Impl).
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::unique_ptr<btMultiBody> body;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<btMultiBodyLinkCollider*> link_collider;  // per description link, may be null
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<Obstacle> obstacles;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+
+  Eigen::VectorXd q, qd, tau;
+  std::vector<ContactReading> readings;
+  std::vector<SlotScratch> scratch;
+  btAlignedObjectArray<btQuaternion> fk_rot;
+  btAlignedObjectArray<btVector3> fk_pos;
+  double time = 0.0;
+
+  ~Impl() {
+    if (!world) return;
+    for (auto& o : obstacles) world->removeRigidBody(o.body.get());
+    for (auto& c : limits) world->removeMultiBodyConstraint(c.get());
+    for (auto& c : colliders) world->removeCollisionObject(c.get());
+    if (body) world->removeMultiBody(body.get());
+    world.reset();
+  }
+
+  int BulletLink(int link_index) const { return link_index - 1; }  // -1 = base
+
+  Eigen::Isometry3d COMPose(int link_index) const {
+    if (link_index == 0) return ToEigen(body->getBaseWorldTransform());
+    return ToEigen(body->getLink(BulletLink(link_index)).m_cachedWorldTransform);
+  }
+
+  btCollisionShape* Own(btCollisionShape* s) {
+    shapes.emplace_back(s);
+    return s;
+  }
+
+  btCollisionShape* MakeShape(const Geometry& g, const std::string& link) {
+    switch (g.type) {
+      case Geometry::Type::kSphere:
+        return Own(new btSphereShape(g.radius));
+      case Geometry::Type::kBox: {
+        auto* s = new btBoxShape(ToBt(g.size * 0.5));
+        s->setMargin(kShapeMargin);
+        return Own(s);
+      }
+      case Geometry::Type::kCylinder: {
+        auto* s = new btCylinderShapeZ(btVector3(g.radius, g.radius, 0.5 * g.length));
+        s->setMargin(kShapeMargin);
+        return Own(s);
+      }
+      case Geometry::Type::kMesh:
+        return Own(LoadHull(g, link));
+    }
+    return nullptr;
+  }
+
+  // A collision mesh becomes the convex hull of its vertices (node transforms and scale applied).
+  btCollisionShape* LoadHull(const Geometry& g, const std::string& link) {
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(g.mesh_path, aiProcess_JoinIdenticalVertices);
+    if (!scene || !scene->mRootNode)
+      throw InputError({description.source, 0}, "link '" + link + "' mesh", g.mesh_path,
+                       std::string("cannot be read (") + importer.GetErrorString() + ")",
+                       "a mesh file assimp can read (STL, OBJ, DAE, ...)");
+    auto* hull = new btConvexHullShape();
+    std::function<void(const aiNode*, const aiMatrix4x4&)> visit = [&](const aiNode* n,
+                                                                       const aiMatrix4x4& T) {
+      const aiMatrix4x4 Tn = T * n->mTransformation;
+      for (unsigned m = 0; m < n->mNumMeshes; ++m) {
+        const aiMesh* mesh = scene->mMeshes[n->mMeshes[m]];
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+          const aiVector3D p = Tn * mesh->mVertices[v];
+          hull->addPoint(btVector3(static_cast<double>(p.x) * g.mesh_scale.x(),
+                                   static_cast<double>(p.y) * g.mesh_scale.y(),
+                                   static_cast<double>(p.z) * g.mesh_scale.z()),
+                         false);
+        }
+      }
+      for (unsigned c = 0; c < n->mNumChildren; ++c) visit(n->mChildren[c], Tn);
+    };
+    visit(scene->mRootNode, aiMatrix4x4());
+    if (hull->getNumPoints() < 4) {
+      delete hull;
+      throw InputError({description.source, 0}, "link '" + link + "' mesh", g.mesh_path,
+                       "has fewer than 4 vertices", "a closed mesh");
+    }
+    hull->recalcLocalAabb();
+    hull->optimizeConvexHull();
+    hull->setMargin(kShapeMargin);
+    return hull;
+  }
+
+  void Build(const Eigen::Isometry3d& X_WB) {
+    const auto& links = description.links;
+    const auto& joints = description.joints;
+    const int n_links = static_cast<int>(links.size());
+    for (const Joint& j : joints)
+      if (j.type != JointType::kFixed && !j.mimic_joint.empty())
+        throw InputError({description.source, 0},
+                         "joint '" + j.name + "' mimics '" + j.mimic_joint +
+                             "': the plant does not enforce <mimic> couplings; allowed: freeze "
+                             "them (FreezeJoints) or model the joint as independent");
+    X_LC.resize(n_links);
+    X_CL.resize(n_links);
+    std::vector<Eigen::Vector3d> I_diag(n_links);
+    for (int i = 0; i < n_links; ++i) {
+      PrincipalFrame(links[i].inertial, &X_LC[i], &I_diag[i]);
+      X_CL[i] = X_LC[i].inverse();
+    }
+
+    collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(collision_config.get());
+    dispatcher->setDispatcherFlags(dispatcher->getDispatcherFlags() &
+                                   ~btCollisionDispatcher::CD_USE_RELATIVE_CONTACT_BREAKING_THRESHOLD);
+    broadphase = std::make_unique<btDbvtBroadphase>();
+    solver = std::make_unique<btMultiBodyConstraintSolver>();
+    world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(),
+                                                       solver.get(), collision_config.get());
+    world->setGravity(btVector3(0, 0, -config.gravity));
+    btContactSolverInfo& si = world->getSolverInfo();
+    si.m_numIterations = config.solver_iterations;
+    si.m_leastSquaresResidualThreshold = 1e-7;
+    si.m_erp2 = 0.2;
+    si.m_globalCfm = 0.0;
+    si.m_splitImpulse = false;
+    si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+
+    const Inertial& root = links[0].inertial;
+    body = std::make_unique<btMultiBody>(n_links - 1, root.mass, ToBt(I_diag[0]),
+                                         /*fixedBase=*/true, /*canSleep=*/false);
+    body->setBaseWorldTransform(ToBt(X_WB * X_LC[0]));
+    for (int i = 1; i < n_links; ++i) {
+      const Joint& j = joints[links[i].parent_joint];
+      const int p = j.parent_link;
+      // BULLET.md recipe: Bullet link frames are principal COM frames.
+      const Eigen::Isometry3d offset_in_a = X_CL[p] * j.X_PJ;  // joint frame in parent COM frame
+      const Eigen::Isometry3d& offset_in_b = X_CL[i];           // link (= joint) frame in own COM frame
+      const btQuaternion rot_parent_to_this =
+          ToBtQuat(offset_in_b.linear() * offset_in_a.linear().transpose());
+      const btVector3 axis = ToBt(offset_in_b.linear() * j.axis);
+      const btVector3 parent_com_to_pivot = ToBt(offset_in_a.translation());
+      const btVector3 pivot_to_com = ToBt(-offset_in_b.translation());
+      const double m = links[i].inertial.mass;
+      const btVector3 I = ToBt(I_diag[i]);
+      switch (j.type) {
+        case JointType::kRevolute:
+        case JointType::kContinuous:
+          body->setupRevolute(BulletLink(i), m, I, BulletLink(p), rot_parent_to_this, axis,
+                              parent_com_to_pivot, pivot_to_com, true);
+          break;
+        case JointType::kPrismatic:
+          body->setupPrismatic(BulletLink(i), m, I, BulletLink(p), rot_parent_to_this, axis,
+                               parent_com_to_pivot, pivot_to_com, true);
+          break;
+        case JointType::kFixed:
+          body->setupFixed(BulletLink(i), m, I, BulletLink(p), rot_parent_to_this,
+                           parent_com_to_pivot, pivot_to_com);
+          break;
+      }
+    }
+    body->finalizeMultiDof();
+    body->setLinearDamping(0.0);
+    body->setAngularDamping(0.0);
+    body->setHasSelfCollision(false);
+    body->setCanSleep(false);
+    world->addMultiBody(body.get());
+
+    for (int ji : description.MovableJoints()) dof_joint.push_back(ji);
+    q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof_joint.size()));
+    qd = q;
+    tau = q;
+
+    // Colliders: one compound shape per link with collision geometry.
+    body->forwardKinematics(fk_rot, fk_pos);
+    link_collider.assign(n_links, nullptr);
+    readings.assign(n_links, ContactReading{});
+    scratch.assign(n_links, SlotScratch{});
+    for (int i = 0; i < n_links; ++i) {
+      if (links[i].collisions.empty()) continue;
+      auto* compound = new btCompoundShape();
+      Own(compound);
+      for (const Geometry& g : links[i].collisions)
+        compound->addChildShape(ToBt(X_CL[i] * g.origin), MakeShape(g, links[i].name));
+      auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), BulletLink(i));
+      collider->setCollisionShape(compound);
+      collider->setWorldTransform(ToBt(COMPose(i)));
+      collider->setUserIndex(i);
+      collider->setActivationState(DISABLE_DEACTIVATION);
+      ApplyMaterial(collider.get(), config.link_material);
+      const bool is_base = i == 0;
+      const int group = is_base ? btBroadphaseProxy::StaticFilter : btBroadphaseProxy::DefaultFilter;
+      const int mask = is_base ? (btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter)
+                               : btBroadphaseProxy::AllFilter;
+      world->addCollisionObject(collider.get(), group, mask);
+      if (is_base)
+        body->setBaseCollider(collider.get());
+      else
+        body->getLink(BulletLink(i)).m_collider = collider.get();
+      link_collider[i] = collider.get();
+      colliders.push_back(std::move(collider));
+    }
+
+    for (int ji : dof_joint) {
+      const Joint& j = joints[ji];
+      if (j.type == JointType::kContinuous) continue;
+      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(body.get(),
+                                                                 BulletLink(j.child_link), j.lower,
+                                                                 j.upper);
+      world->addMultiBodyConstraint(c.get());
+      limits.push_back(std::move(c));
+    }
+    RefreshKinematics();
+  }
+
+  void RefreshKinematics() {
+    body->forwardKinematics(fk_rot, fk_pos);
+    body->updateCollisionObjectWorldTransforms(fk_rot, fk_pos);
+    for (std::size_t k = 0; k < dof_joint.size(); ++k) {
+      const int b = BulletLink(description.joints[dof_joint[k]].child_link);
+      q[static_cast<Eigen::Index>(k)] = body->getJointPos(b);
+      qd[static_cast<Eigen::Index>(k)] = body->getJointVel(b);
+    }
+  }
+
+  int AddSlot() {
+    readings.emplace_back();
+    scratch.emplace_back();
+    return static_cast<int>(readings.size()) - 1;
+  }
+
+  void AnchorAt(const Obstacle& o, double t, Eigen::Vector3d* p_WA, Eigen::Vector3d* v_WA) const {
+    const ForearmConfig& f = o.forearm;
+    if (f.anchor_profile) {
+      Eigen::Vector3d dp = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+      f.anchor_profile(t, &dp, &v);
+      *p_WA = o.p_WA0 + dp;
+      *v_WA = v;
+      return;
+    }
+    const double s = std::clamp(t - f.motion_start, 0.0, f.motion_duration);
+    const bool moving = t >= f.motion_start && t < f.motion_start + f.motion_duration;
+    *p_WA = o.p_WA0 + f.anchor_velocity_W * s;
+    *v_WA = moving ? f.anchor_velocity_W : Eigen::Vector3d::Zero();
+  }
+
+  void ApplyForearmForces() {
+    for (Obstacle& o : obstacles) {
+      if (o.kind != ObstacleKind::kForearm) continue;
+      Eigen::Vector3d p_WA, v_WA;
+      AnchorAt(o, time, &p_WA, &v_WA);
+      const Eigen::Vector3d p = ToEigen(o.body->getWorldTransform().getOrigin());
+      const Eigen::Vector3d v = ToEigen(o.body->getLinearVelocity());
+      const Eigen::Vector3d F = -o.forearm.stiffness.cwiseProduct(p - p_WA) -
+                                o.forearm.damping.cwiseProduct(v - v_WA);
+      o.body->applyCentralForce(ToBt(F));
+    }
+  }
+
+  void ClearPointData() {
+    for (SlotScratch& s : scratch) {
+      s.weighted_point.setZero();
+      s.weighted_normal.setZero();
+      s.weight = 0.0;
+      s.penetration = 0.0;
+      s.points = 0;
+    }
+  }
+
+  // Reads every manifold right after a substep: impulses accumulate over the Step, point data is
+  // of this substep. Sign: the impulse acts on body0 along +n (m_normalWorldOnB points from B to A).
+  void ReadContacts() {
+    ClearPointData();
+    const int n = dispatcher->getNumManifolds();
+    const int num_slots = static_cast<int>(scratch.size());
+    for (int m = 0; m < n; ++m) {
+      const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
+      const int slot_a = man->getBody0()->getUserIndex();
+      const int slot_b = man->getBody1()->getUserIndex();
+      const bool has_a = slot_a >= 0 && slot_a < num_slots;
+      const bool has_b = slot_b >= 0 && slot_b < num_slots;
+      if (!has_a && !has_b) continue;
+      for (int p = 0; p < man->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = man->getContactPoint(p);
+        const Eigen::Vector3d normal = ToEigen(pt.m_normalWorldOnB);
+        const double lambda = pt.getAppliedImpulse();
+        const Eigen::Vector3d impulse =
+            normal * lambda + ToEigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
+            ToEigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2;
+        const double depth = std::max(0.0, -pt.getDistance());
+        const Eigen::Vector3d point =
+            0.5 * (ToEigen(pt.getPositionWorldOnA()) + ToEigen(pt.getPositionWorldOnB()));
+        auto add = [&](SlotScratch& s, double sign) {
+          s.impulse += sign * impulse;
+          s.penetration = std::max(s.penetration, depth);
+          if (lambda > 0) {
+            s.weighted_point += lambda * point;
+            s.weighted_normal += sign * lambda * normal;
+            s.weight += lambda;
+            ++s.points;
+          }
+        };
+        if (has_a) add(scratch[slot_a], +1.0);
+        if (has_b) add(scratch[slot_b], -1.0);
+      }
+    }
+  }
+
+  void FinishReadings() {
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+      const SlotScratch& s = scratch[i];
+      ContactReading& r = readings[i];
+      r.F_W = s.impulse / config.dt;
+      r.penetration = s.penetration;
+      r.num_points = s.points;
+      r.in_contact = s.points > 0;
+      if (s.weight > 0) {
+        r.p_WC = s.weighted_point / s.weight;
+        const double norm = s.weighted_normal.norm();
+        r.n_W = norm > 0 ? Eigen::Vector3d(s.weighted_normal / norm) : Eigen::Vector3d::Zero();
+      } else {
+        r.p_WC.setZero();
+        r.n_W.setZero();
+      }
+    }
+  }
+
+  void Step() {
+    const double h = config.dt / config.substeps;
+    for (SlotScratch& s : scratch) s.impulse.setZero();
+    for (int s = 0; s < config.substeps; ++s) {
+      for (std::size_t k = 0; k < dof_joint.size(); ++k)
+        body->addJointTorque(BulletLink(description.joints[dof_joint[k]].child_link),
+                             tau[static_cast<Eigen::Index>(k)]);
+      ApplyForearmForces();
+      world->stepSimulation(h, 0, h);
+      time += h;
+      ReadContacts();
+    }
+    FinishReadings();
+    RefreshKinematics();
+  }
+};
+
+Plant::Plant(const RobotDescription& description, const Eigen::Isometry3d& X_WB,
+             const PhysicsConfig& config)
+    : impl_(std::make_unique<Impl>()) {
+  CheckConfig(config);
+  if (description.links.empty())
+    throw std::invalid_argument("Plant: the robot description has no links");
+  if (!X_WB.matrix().allFinite()) throw std::invalid_argument("Plant: X_WB is not finite");
+  SetBreakingThreshold(config.contact_breaking_threshold);
+  impl_->config = config;
+  impl_->description = description;
+  impl_->Build(X_WB);
+}
+
+Plant::~Plant() = default;
+Plant::Plant(Plant&&) noexcept = default;
+Plant& Plant::operator=(Plant&&) noexcept = default;
+
+int Plant::num_dofs() const { return static_cast<int>(impl_->dof_joint.size()); }
+int Plant::num_links() const { return static_cast<int>(impl_->description.links.size()); }
+double Plant::time() const { return impl_->time; }
+const PhysicsConfig& Plant::config() const { return impl_->config; }
+const RobotDescription& Plant::description() const { return impl_->description; }
+
+void Plant::SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  if (q.size() != num_dofs() || qd.size() != num_dofs())
+    throw std::invalid_argument("Plant::SetState: q and qd must have " +
+                                std::to_string(num_dofs()) + " entries (got " +
+                                std::to_string(q.size()) + " and " + std::to_string(qd.size()) +
+                                ")");
+  if (!q.allFinite() || !qd.allFinite())
+    throw std::invalid_argument("Plant::SetState: q or qd is not finite");
+  Impl& m = *impl_;
+  for (int k = 0; k < num_dofs(); ++k) {
+    const int b = m.BulletLink(m.description.joints[m.dof_joint[k]].child_link);
+    m.body->setJointPos(b, q[k]);
+    m.body->setJointVel(b, qd[k]);
+  }
+  m.RefreshKinematics();
+  for (auto& r : m.readings) r = ContactReading{};
+}
+
+bool Plant::SetJointTorques(const Eigen::VectorXd& tau) {
+  if (tau.size() != num_dofs() || !tau.allFinite()) return false;
+  impl_->tau = tau;  // same size: no allocation
+  return true;
+}
+
+void Plant::Step() { impl_->Step(); }
+
+const Eigen::VectorXd& Plant::q() const { return impl_->q; }
+const Eigen::VectorXd& Plant::qd() const { return impl_->qd; }
+
+Eigen::Isometry3d Plant::LinkPose(int link_index) const {
+  if (link_index < 0 || link_index >= num_links()) return Eigen::Isometry3d::Identity();
+  return impl_->COMPose(link_index) * impl_->X_CL[link_index];
+}
+
+const ContactReading& Plant::LinkContact(int link_index) const {
+  static const ContactReading kNone{};
+  if (link_index < 0 || link_index >= num_links()) return kNone;
+  return impl_->readings[link_index];
+}
+
+void Plant::SetLinkContactMaterial(int link_index, const ContactMaterial& material) {
+  if (link_index < 0 || link_index >= num_links())
+    throw std::invalid_argument("Plant::SetLinkContactMaterial: link index " +
+                                std::to_string(link_index) + " is out of range [0, " +
+                                std::to_string(num_links()) + ")");
+  const std::string& name = impl_->description.links[link_index].name;
+  CheckMaterial(material, "link '" + name + "'");
+  btMultiBodyLinkCollider* c = impl_->link_collider[link_index];
+  if (!c)
+    throw std::invalid_argument("Plant::SetLinkContactMaterial: link '" + name +
+                                "' has no collision geometry");
+  ApplyMaterial(c, material);
+}
+
+int Plant::AddStaticBox(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& size,
+                        const ContactMaterial& material) {
+  if (!(size.minCoeff() > 0) || !size.allFinite() || !X_WO.matrix().allFinite())
+    throw std::invalid_argument("Plant::AddStaticBox: size must be finite and > 0 m and the pose "
+                                "finite");
+  CheckMaterial(material, "static box");
+  Impl& m = *impl_;
+  Impl::Obstacle o;
+  o.kind = Impl::ObstacleKind::kBox;
+  auto* box = new btBoxShape(ToBt(size * 0.5));
+  box->setMargin(kShapeMargin);
+  o.shape.reset(box);
+  btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, box, btVector3(0, 0, 0));
+  info.m_startWorldTransform = ToBt(X_WO);
+  info.m_linearDamping = info.m_angularDamping = 0.0;
+  o.body = std::make_unique<btRigidBody>(info);
+  ApplyMaterial(o.body.get(), material);
+  const int slot = m.AddSlot();
+  o.body->setUserIndex(slot);
+  m.world->addRigidBody(o.body.get());
+  m.obstacles.push_back(std::move(o));
+  return static_cast<int>(m.obstacles.size()) - 1;
+}
+
+int Plant::AddForearmProxy(const ForearmConfig& f) {
+  auto bad = [](const std::string& what) {
+    throw std::invalid_argument("Plant::AddForearmProxy: " + what);
+  };
+  if (!(f.radius > 0) || !(f.length > 2 * f.radius) || !std::isfinite(f.length))
+    bad("radius must be > 0 m and length > 2 radius (end-to-end length)");
+  if (!(f.mass > 0) || !std::isfinite(f.mass)) bad("mass must be finite and > 0 kg");
+  if (!(f.stiffness.minCoeff() > 0) || !f.stiffness.allFinite())
+    bad("stiffness must be finite and > 0 N/m on every axis");
+  if (!(f.damping.minCoeff() >= 0) || !f.damping.allFinite())
+    bad("damping must be finite and >= 0 N s/m on every axis");
+  if (!f.anchor_velocity_W.allFinite() || !(f.motion_duration >= 0) ||
+      !std::isfinite(f.motion_start) || !std::isfinite(f.motion_duration))
+    bad("anchor motion must be finite with motion_duration >= 0 s");
+  if (!f.X_WO.matrix().allFinite()) bad("pose must be finite");
+  CheckMaterial(f.skin, "forearm skin");
+  Impl& m = *impl_;
+  Impl::Obstacle o;
+  o.kind = Impl::ObstacleKind::kForearm;
+  o.forearm = f;
+  o.p_WA0 = f.X_WO.translation();
+  auto* capsule = new btCapsuleShapeZ(f.radius, f.length - 2 * f.radius);
+  o.shape.reset(capsule);
+  btVector3 inertia(0, 0, 0);
+  capsule->calculateLocalInertia(f.mass, inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(f.mass, nullptr, capsule, inertia);
+  info.m_startWorldTransform = ToBt(f.X_WO);
+  info.m_linearDamping = info.m_angularDamping = 0.0;
+  info.m_linearSleepingThreshold = info.m_angularSleepingThreshold = 0.0;
+  o.body = std::make_unique<btRigidBody>(info);
+  o.body->setFlags(o.body->getFlags() | BT_DISABLE_WORLD_GRAVITY);
+  o.body->setGravity(btVector3(0, 0, 0));
+  o.body->setAngularFactor(0.0);  // translation only
+  o.body->setActivationState(DISABLE_DEACTIVATION);
+  ApplyMaterial(o.body.get(), f.skin);
+  const int slot = m.AddSlot();
+  o.body->setUserIndex(slot);
+  m.world->addRigidBody(o.body.get());
+  m.obstacles.push_back(std::move(o));
+  return static_cast<int>(m.obstacles.size()) - 1;
+}
+
+Eigen::Isometry3d Plant::ObstaclePose(int id) const {
+  if (id < 0 || id >= static_cast<int>(impl_->obstacles.size()))
+    return Eigen::Isometry3d::Identity();
+  return ToEigen(impl_->obstacles[id].body->getWorldTransform());
+}
+
+Eigen::Vector3d Plant::ObstacleVelocity(int id) const {
+  if (id < 0 || id >= static_cast<int>(impl_->obstacles.size())) return Eigen::Vector3d::Zero();
+  return ToEigen(impl_->obstacles[id].body->getLinearVelocity());
+}
+
+Eigen::Vector3d Plant::ForearmAnchor(int id) const {
+  if (id < 0 || id >= static_cast<int>(impl_->obstacles.size())) return Eigen::Vector3d::Zero();
+  const Impl::Obstacle& o = impl_->obstacles[id];
+  if (o.kind != Impl::ObstacleKind::kForearm) return ToEigen(o.body->getWorldTransform().getOrigin());
+  Eigen::Vector3d p, v;
+  impl_->AnchorAt(o, impl_->time, &p, &v);
+  return p;
+}
+
+const ContactReading& Plant::ObstacleContact(int id) const {
+  static const ContactReading kNone{};
+  if (id < 0 || id >= static_cast<int>(impl_->obstacles.size())) return kNone;
+  return impl_->readings[impl_->obstacles[id].body->getUserIndex()];
+}
+
+bool Plant::StateFinite() const {
+  if (!impl_->q.allFinite() || !impl_->qd.allFinite()) return false;
+  for (const auto& o : impl_->obstacles) {
+    if (!ToEigen(o.body->getWorldTransform().getOrigin()).allFinite()) return false;
+    if (!ToEigen(o.body->getLinearVelocity()).allFinite()) return false;
+  }
+  return true;
+}
+
+}  // namespace refshape::sim
