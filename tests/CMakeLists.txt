@@ -31,5 +31,5 @@ refshape_add_test(cli_tests
 add_dependencies(cli_tests refshape)
 
 refshape_add_test(sim_plant_tests
-  SOURCES sim/plant_test_util.cc sim/urdf_loader_test.cc
+  SOURCES sim/plant_test_util.cc sim/urdf_loader_test.cc sim/plant_test.cc
   LIBS refshape::sim GTest::gmock)

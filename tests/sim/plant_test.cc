@@ -1,0 +1,469 @@
+// The Bullet plant against independent references: forward kinematics (COM-frame recipe), energy of
+// an undamped pendulum, contact force and penetration at rest (series stiffness), friction, the
+// forearm proxy's spring, and bit-identical repeat runs.
+#include "refshape/sim/plant.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <random>
+
+#include "plant_test_util.h"
+#include "refshape/sim/io/input_error.h"
+#include "refshape/sim/urdf_loader.h"
+
+namespace refshape::sim {
+namespace {
+
+using testing::InertialXml;
+using testing::WriteFile;
+
+constexpr double kG = 9.81;
+
+std::string Robot(const std::string& body) { return "<robot name=\"t\">\n" + body + "</robot>\n"; }
+
+std::string Sphere(double r, const std::string& xyz = "0 0 0") {
+  return "<collision><origin xyz=\"" + xyz + "\"/><geometry><sphere radius=\"" + std::to_string(r) +
+         "\"/></geometry></collision>";
+}
+
+// A branched tree: off-diagonal inertias, COM offsets with rotations, tilted joint axes, a fixed
+// branch, a massless tool frame, every joint type.
+std::string BranchedUrdf() {
+  return Robot(
+      "<link name=\"base\">" +
+      InertialXml(2.0, "0.01 -0.02 0.05", "0.1 0.2 0.3", "0.02 0.001 -0.002 0.03 0.0015 0.025") +
+      "<collision><geometry><box size=\"0.2 0.2 0.1\"/></geometry></collision></link>\n"
+      "<link name=\"l1\">" +
+      InertialXml(1.5, "0.05 0.02 0.1", "0.5 0.1 -0.3", "0.012 -0.002 0.001 0.018 0.003 0.01") +
+      "<collision><origin xyz=\"0 0 0.1\" rpy=\"0.3 0 0\"/><geometry><cylinder radius=\"0.03\" "
+      "length=\"0.2\"/></geometry></collision></link>\n"
+      "<link name=\"l2\">" +
+      InertialXml(0.7, "-0.03 0.04 0.02", "-0.2 0.7 0.4", "0.004 0.0005 0.0003 0.005 -0.0004 0.003") +
+      "</link>\n"
+      "<link name=\"l3\">" +
+      InertialXml(0.3, "0.0 0.01 0.03", "0.9 0 0", "0.001 0 0.0001 0.0012 0 0.0008") + "</link>\n" +
+      "<link name=\"l4\">" +
+      InertialXml(0.4, "0.02 0 -0.01", "0 0 1.2", "0.0011 0.0002 0 0.0009 0.0001 0.0013") +
+      Sphere(0.02) + "</link>\n" + "<link name=\"l5\">" +
+      InertialXml(0.2, "0 0 0.04", "0.3 -0.2 0.1", "0.0004 0.00005 0.00002 0.0005 0 0.0003") +
+      Sphere(0.01, "0 0 0.08") + "</link>\n" +
+      "<link name=\"tool\"/>\n"
+      "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/>"
+      "<origin xyz=\"0.1 0.05 0.3\" rpy=\"0.2 -0.4 0.7\"/><axis xyz=\"1 2 3\"/>"
+      "<limit lower=\"-2\" upper=\"2\" effort=\"100\" velocity=\"2\"/></joint>\n"
+      "<joint name=\"j2\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"l2\"/>"
+      "<origin xyz=\"0 0.1 0.2\" rpy=\"0.3 0.3 0\"/><axis xyz=\"0 1 1\"/>"
+      "<limit lower=\"-0.2\" upper=\"0.3\" effort=\"100\" velocity=\"1\"/></joint>\n"
+      "<joint name=\"j3\" type=\"fixed\"><parent link=\"l1\"/><child link=\"l3\"/>"
+      "<origin xyz=\"0.05 -0.1 0.1\" rpy=\"1.0 0 0.5\"/></joint>\n"
+      "<joint name=\"j4\" type=\"continuous\"><parent link=\"l3\"/><child link=\"l4\"/>"
+      "<origin xyz=\"0 0 0.15\" rpy=\"0 0.6 0\"/><axis xyz=\"0 0 -1\"/></joint>\n"
+      "<joint name=\"j5\" type=\"revolute\"><parent link=\"l2\"/><child link=\"l5\"/>"
+      "<origin xyz=\"0.02 0 0.1\" rpy=\"-0.5 0.2 0\"/><axis xyz=\"1 0 0\"/>"
+      "<limit lower=\"-1.5\" upper=\"1.5\" effort=\"10\" velocity=\"3\"/></joint>\n"
+      "<joint name=\"jt\" type=\"fixed\"><parent link=\"l5\"/><child link=\"tool\"/>"
+      "<origin xyz=\"0 0 0.09\" rpy=\"0 0 0.4\"/></joint>\n");
+}
+
+Eigen::Isometry3d SomeBasePose() {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  X.translation() = Eigen::Vector3d(-0.4, 0.25, 0.8);
+  return X;
+}
+
+Eigen::VectorXd RandomQ(const RobotDescription& d, std::mt19937_64& rng) {
+  const auto movable = d.MovableJoints();
+  Eigen::VectorXd q(static_cast<Eigen::Index>(movable.size()));
+  for (std::size_t k = 0; k < movable.size(); ++k) {
+    const Joint& j = d.joints[movable[k]];
+    const double lo = std::isfinite(j.lower) ? j.lower : -3.0;
+    const double hi = std::isfinite(j.upper) ? j.upper : 3.0;
+    q[static_cast<Eigen::Index>(k)] = std::uniform_real_distribution<double>(lo, hi)(rng);
+  }
+  return q;
+}
+
+// Max FK error of the plant against the independent chain over n random states.
+void ExpectFkMatches(const RobotDescription& d, const Eigen::Isometry3d& X_WB, int n, double tol_m,
+                     double tol_rad) {
+  Plant plant(d, X_WB);
+  std::mt19937_64 rng(42);
+  double worst_p = 0, worst_r = 0;
+  for (int trial = 0; trial < n; ++trial) {
+    const Eigen::VectorXd q = RandomQ(d, rng);
+    plant.SetState(q, Eigen::VectorXd::Zero(q.size()));
+    EXPECT_EQ(plant.q(), q);
+    const auto X_ref = testing::ForwardKinematics(d, X_WB, q);
+    for (int i = 0; i < plant.num_links(); ++i) {
+      worst_p = std::max(worst_p, testing::DistanceBetween(plant.LinkPose(i), X_ref[i]));
+      worst_r = std::max(worst_r, testing::AngleBetween(plant.LinkPose(i), X_ref[i]));
+    }
+  }
+  EXPECT_LT(worst_p, tol_m);
+  EXPECT_LT(worst_r, tol_rad);
+  std::cout << "[ measured ] FK worst error over " << n << " random q: " << worst_p << " m, "
+            << worst_r << " rad (" << d.links.size() << " links)\n";
+}
+
+TEST(PlantKinematics, EveryLinkPoseMatchesIndependentChainOnBranchedTree) {
+  const RobotDescription d = LoadRobotDescription(WriteFile("branched.urdf", BranchedUrdf()));
+  ASSERT_EQ(d.links.size(), 7u);
+  ExpectFkMatches(d, SomeBasePose(), 50, 1e-12, 1e-12);
+}
+
+TEST(PlantKinematics, PosesStayExactAfterSteppingWithZeroGravity) {
+  // After Step the poses are read from the new state (not one step stale).
+  const RobotDescription d = LoadRobotDescription(WriteFile("branched.urdf", BranchedUrdf()));
+  PhysicsConfig cfg;
+  cfg.gravity = 0.0;
+  Plant plant(d, SomeBasePose(), cfg);
+  Eigen::VectorXd qd(plant.num_dofs());
+  qd << 0.3, -0.05, 0.8, -0.4;
+  Eigen::VectorXd q(plant.num_dofs());
+  q << 0.1, 0.05, 0.2, 0.3;
+  plant.SetState(q, qd);
+  for (int s = 0; s < 20; ++s) plant.Step();
+  const auto X_ref = testing::ForwardKinematics(d, SomeBasePose(), plant.q());
+  for (int i = 0; i < plant.num_links(); ++i) {
+    EXPECT_LT(testing::DistanceBetween(plant.LinkPose(i), X_ref[i]), 1e-12) << i;
+    EXPECT_LT(testing::AngleBetween(plant.LinkPose(i), X_ref[i]), 1e-12) << i;
+  }
+  EXPECT_GT((plant.q() - q).norm(), 1e-3);  // it did move
+}
+
+TEST(PlantKinematics, ShippedRobotIfPresent) {
+  const std::filesystem::path urdf = std::filesystem::path(REFSHAPE_SOURCE_DIR) /
+                                     "robots/lwr4plus_shadow_lite/lwr4plus_shadow_lite.urdf";
+  if (!std::filesystem::exists(urdf))
+    GTEST_SKIP() << urdf << " does not exist yet (the robots/ URDF has not landed)";
+  const RobotDescription d = LoadRobotDescription(urdf);
+  RobotDescription plantable = d;
+  std::map<std::string, double> mimics;  // the plant does not enforce <mimic>: freeze them at 0
+  for (const Joint& j : d.joints)
+    if (j.type != JointType::kFixed && !j.mimic_joint.empty()) mimics[j.mimic_joint] = 0.0;
+  if (!mimics.empty()) FreezeJoints(plantable, mimics);
+  ExpectFkMatches(plantable, Eigen::Isometry3d::Identity(), 50, 1e-12, 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pendulum: a rigid body with an off-diagonal inertia and an offset, rotated COM on one hinge.
+
+constexpr double kPendulumMass = 1.3;
+std::string PendulumUrdf() {
+  return Robot("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
+               "</link>\n<link name=\"arm\">" +
+               InertialXml(kPendulumMass, "0.3 0.02 0.05", "0.2 0.4 0.1",
+                           "0.01 0.002 0.001 0.02 -0.001 0.015") +
+               "</link>\n<joint name=\"hinge\" type=\"revolute\"><parent link=\"base\"/>"
+               "<child link=\"arm\"/><origin xyz=\"0 0 1\" rpy=\"0 0 0\"/><axis xyz=\"0 1 0\"/>"
+               "<limit lower=\"-10\" upper=\"10\" effort=\"1\" velocity=\"100\"/></joint>\n");
+}
+
+struct PendulumEnergy {
+  double kinetic, potential;
+};
+
+PendulumEnergy Energy(const Plant& plant, const Inertial& in) {
+  const Eigen::Isometry3d X_WL = plant.LinkPose(1);
+  const Eigen::Isometry3d X_WC = X_WL * in.origin;
+  const Eigen::Vector3d a_W = X_WL.linear() * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d r = X_WC.translation() - X_WL.translation();  // pivot -> COM
+  const Eigen::Matrix3d I_W = X_WC.linear() * in.inertia * X_WC.linear().transpose() +
+                              in.mass * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  const double qd = plant.qd()[0];
+  return {0.5 * qd * qd * a_W.dot(I_W * a_W), in.mass * kG * X_WC.translation().z()};
+}
+
+TEST(PlantDynamics, PendulumInitialAccelerationAndEnergyConservation) {
+  const RobotDescription d = LoadRobotDescription(WriteFile("pendulum.urdf", PendulumUrdf()));
+  const Inertial& in = d.links[1].inertial;
+  Plant plant(d, Eigen::Isometry3d::Identity());
+  plant.SetState(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
+
+  // Analytic q'' at rest: gravity torque about the hinge / inertia about the hinge.
+  const Eigen::Isometry3d X_WC = plant.LinkPose(1) * in.origin;
+  const Eigen::Vector3d r = X_WC.translation() - plant.LinkPose(1).translation();
+  const Eigen::Vector3d a_W = Eigen::Vector3d::UnitY();
+  const Eigen::Matrix3d I_W = X_WC.linear() * in.inertia * X_WC.linear().transpose() +
+                              in.mass * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  const double qdd_ref = r.cross(Eigen::Vector3d(0, 0, -in.mass * kG)).dot(a_W) / a_W.dot(I_W * a_W);
+  const PendulumEnergy e0 = Energy(plant, in);
+  plant.Step();
+  const double qdd = plant.qd()[0] / plant.config().dt;  // semi-implicit Euler: qd1 = dt q''(0)
+  EXPECT_NEAR(qdd, qdd_ref, 1e-9 * std::abs(qdd_ref));
+
+  // 1 s of free swing from horizontal: E = T + V stays at its initial value.
+  double worst = 0;
+  for (int s = 1; s < 1000; ++s) {
+    plant.Step();
+    const PendulumEnergy e = Energy(plant, in);
+    worst = std::max(worst, std::abs(e.kinetic + e.potential - e0.kinetic - e0.potential));
+  }
+  const double scale = in.mass * kG * r.norm();  // energy scale of the swing [J]
+  EXPECT_LT(worst / scale, 5e-3);
+  EXPECT_GT(std::abs(plant.q()[0]), 0.5);  // it swung
+  std::cout << "[ measured ] pendulum: q''(0) rel. error " << std::abs(qdd - qdd_ref) / std::abs(qdd_ref)
+            << ", energy drift over 1 s " << worst / scale << " of m g r\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Contact: a fingertip sphere pressed onto a static box by a vertical prismatic joint.
+
+constexpr double kTipMass = 0.05, kTipRadius = 0.01;
+std::string SliderUrdf(bool with_tangential_joint) {
+  const std::string base = "<link name=\"base\">" +
+                           InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") + "</link>\n";
+  const std::string tip = "<link name=\"tip\">" +
+                          InertialXml(kTipMass, "0 0 0", "0 0 0", "1e-5 0 0 1e-5 0 1e-5") +
+                          Sphere(kTipRadius) + "</link>\n";
+  const std::string lift =
+      "<joint name=\"lift\" type=\"prismatic\"><parent link=\"base\"/><child link=\"" +
+      std::string(with_tangential_joint ? "carriage" : "tip") +
+      "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-0.5\" upper=\"0.5\" effort=\"100\" "
+      "velocity=\"1\"/></joint>\n";
+  if (!with_tangential_joint) return Robot(base + tip + lift);
+  return Robot(base + "<link name=\"carriage\">" +
+               InertialXml(kTipMass, "0 0 0", "0 0 0", "1e-5 0 0 1e-5 0 1e-5") + "</link>\n" + tip +
+               lift +
+               "<joint name=\"slide\" type=\"prismatic\"><parent link=\"carriage\"/><child "
+               "link=\"tip\"/><axis xyz=\"1 0 0\"/><limit lower=\"-0.5\" upper=\"0.5\" "
+               "effort=\"100\" velocity=\"1\"/></joint>\n");
+}
+
+// Base at z = 0.2; the box top is at 0.19 = the sphere's bottom at q = 0 (just touching).
+struct PressRig {
+  explicit PressRig(bool tangential, const ContactMaterial& tip, const ContactMaterial& box)
+      : plant(LoadRobotDescription(WriteFile(tangential ? "slider2.urdf" : "slider.urdf",
+                                             SliderUrdf(tangential))),
+              Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.2))) {
+    tip_link = plant.description().LinkIndex("tip");
+    plant.SetLinkContactMaterial(tip_link, tip);
+    Eigen::Isometry3d X_WO(Eigen::Translation3d(0, 0, 0.19 - 0.05));
+    box_id = plant.AddStaticBox(X_WO, Eigen::Vector3d(0.3, 0.3, 0.1), box);
+    plant.SetState(Eigen::VectorXd::Zero(plant.num_dofs()), Eigen::VectorXd::Zero(plant.num_dofs()));
+  }
+  // Holds the joint forces for n steps and returns the mean reading over the last 100.
+  ContactReading Hold(const Eigen::VectorXd& tau, int n) {
+    ContactReading mean;
+    for (int s = 0; s < n; ++s) {
+      EXPECT_TRUE(plant.SetJointTorques(tau));
+      plant.Step();
+      if (s >= n - 100) mean.F_W += plant.LinkContact(tip_link).F_W / 100.0;
+    }
+    mean.penetration = plant.LinkContact(tip_link).penetration;
+    mean.in_contact = plant.LinkContact(tip_link).in_contact;
+    mean.n_W = plant.LinkContact(tip_link).n_W;
+    return mean;
+  }
+  Plant plant;
+  int tip_link = -1, box_id = -1;
+};
+
+const ContactMaterial kWood{5.0e5, 200.0, 0.7};
+
+double Series(double k1, double k2) { return 1.0 / (1.0 / k1 + 1.0 / k2); }
+
+TEST(PlantContact, PressedSensorReadsAppliedForcePlusWeightAndDepthIsFOverK) {
+  PressRig rig(false, OptoForceDomeMaterial(), kWood);
+  const double F = 5.0;
+  const ContactReading r = rig.Hold(Eigen::VectorXd::Constant(1, -F), 1000);
+  const double N = F + kTipMass * kG;
+  EXPECT_TRUE(r.in_contact);
+  EXPECT_NEAR(r.F_W.z(), N, 0.01 * N);  // +z: AWAY from the box, onto the robot
+  EXPECT_LT(r.F_W.head<2>().norm(), 1e-6 * N);
+  EXPECT_NEAR(r.n_W.z(), 1.0, 1e-9);
+  const double k = Series(2.0e4, kWood.stiffness);
+  EXPECT_NEAR(r.penetration, N / k, 0.05 * N / k);
+  EXPECT_NEAR(-rig.plant.q()[0], r.penetration, 1e-6);  // depth agrees with the kinematics
+  // The box feels the opposite force.
+  EXPECT_NEAR((rig.plant.ObstacleContact(rig.box_id).F_W + r.F_W).norm(), 0.0, 1e-9 * N);
+  std::cout << "[ measured ] dome on wood, F = " << N << " N: reading " << r.F_W.z()
+            << " N (rel. error " << (r.F_W.z() - N) / N << "), depth " << r.penetration
+            << " m vs F/k_series " << N / k << " m (rel. error " << (r.penetration - N / k) / (N / k)
+            << ")\n";
+}
+
+TEST(PlantContact, StiffnessCombinesInSeries) {
+  // Dome on a box as soft as the dome: k_eff = 1/(1/k1 + 1/k2) = k/2, twice the depth of a rigid box.
+  const double F = 4.0, N = F + kTipMass * kG;
+  PressRig soft(false, OptoForceDomeMaterial(), ContactMaterial{2.0e4, 20.0, 0.7});
+  const ContactReading r_soft = soft.Hold(Eigen::VectorXd::Constant(1, -F), 1000);
+  PressRig rigid(false, OptoForceDomeMaterial(), ContactMaterial{});  // rigid box
+  const ContactReading r_rigid = rigid.Hold(Eigen::VectorXd::Constant(1, -F), 1000);
+  PressRig wood(false, OptoForceDomeMaterial(), kWood);
+  const ContactReading r_wood = wood.Hold(Eigen::VectorXd::Constant(1, -F), 1000);
+  EXPECT_NEAR(r_soft.penetration, N / Series(2e4, 2e4), 0.01 * N / Series(2e4, 2e4));
+  EXPECT_NEAR(r_rigid.penetration, N / 2e4, 0.01 * N / 2e4);
+  EXPECT_NEAR(r_wood.penetration, N / Series(2e4, 5e5), 0.01 * N / Series(2e4, 5e5));
+  EXPECT_NEAR(r_soft.F_W.z(), N, 0.01 * N);
+  EXPECT_NEAR(r_rigid.F_W.z(), N, 0.01 * N);
+  std::cout << "[ measured ] depth at " << N << " N: dome+dome " << r_soft.penetration
+            << " m (ref " << N / 1e4 << "), dome+rigid " << r_rigid.penetration << " m (ref "
+            << N / 2e4 << "), dome+wood " << r_wood.penetration << " m (ref "
+            << N / Series(2e4, 5e5) << ")\n";
+}
+
+TEST(PlantContact, StaticFrictionBalancesATangentialPushAndSlidingReadsMuN) {
+  const double F = 4.0, N = F + 2 * kTipMass * kG, mu = kWood.friction;  // tip friction 1
+  {
+    PressRig rig(true, OptoForceDomeMaterial(), kWood);
+    Eigen::VectorXd tau(2);
+    tau << -F, 0.0;
+    rig.Hold(tau, 300);  // settle the normal force first
+    const double Ft = 0.5 * mu * N;
+    tau << -F, Ft;
+    const double x0 = rig.plant.q()[1];
+    const ContactReading r = rig.Hold(tau, 500);
+    EXPECT_NEAR(r.F_W.z(), N, 0.01 * N);
+    EXPECT_NEAR(r.F_W.x(), -Ft, 0.01 * Ft);  // the surface resists the push
+    EXPECT_LT(std::abs(rig.plant.q()[1] - x0), 1e-4);  // it sticks
+    std::cout << "[ measured ] static friction: push " << Ft << " N, reading " << r.F_W.x()
+              << " N, creep " << rig.plant.q()[1] - x0 << " m\n";
+  }
+  {
+    PressRig rig(true, OptoForceDomeMaterial(), kWood);
+    Eigen::VectorXd tau(2);
+    tau << -F, 0.0;
+    rig.Hold(tau, 300);
+    tau << -F, 1.1 * mu * N;  // net 0.1 mu N: stays on the box (0.08 m in 0.15 s)
+    const ContactReading r = rig.Hold(tau, 150);
+    EXPECT_NEAR(r.F_W.x(), -mu * N, 0.02 * mu * N);  // kinetic: |F_t| = mu N
+    EXPECT_GT(rig.plant.qd()[1], 0.1);               // it slides
+    std::cout << "[ measured ] sliding: reading " << r.F_W.x() << " N vs -mu N " << -mu * N
+              << " N\n";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Forearm proxy: a horizontal push on the capsule.
+
+std::string PusherUrdf() {
+  return Robot("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
+               "</link>\n<link name=\"tip\">" +
+               InertialXml(kTipMass, "0 0 0", "0 0 0", "1e-5 0 0 1e-5 0 1e-5") + Sphere(kTipRadius) +
+               "</link>\n<joint name=\"push\" type=\"prismatic\"><parent link=\"base\"/><child "
+               "link=\"tip\"/><axis xyz=\"1 0 0\"/><limit lower=\"-0.5\" upper=\"0.5\" "
+               "effort=\"100\" velocity=\"1\"/></joint>\n");
+}
+
+TEST(PlantForearm, StaticDisplacementIsFOverKAndForcesAreOpposite) {
+  const RobotDescription d = LoadRobotDescription(WriteFile("pusher.urdf", PusherUrdf()));
+  Plant plant(d, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)));
+  ForearmConfig f;
+  f.X_WO = Eigen::Translation3d(kTipRadius + f.radius, 0, 0.5) *
+           Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX());  // axis along world y
+  const int id = plant.AddForearmProxy(f);
+  const int tip = d.LinkIndex("tip");
+  plant.SetState(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
+  const double F = 5.0;
+  Eigen::Vector3d mean_robot = Eigen::Vector3d::Zero();
+  double worst_balance = 0;
+  for (int s = 0; s < 1500; ++s) {
+    ASSERT_TRUE(plant.SetJointTorques(Eigen::VectorXd::Constant(1, F)));
+    plant.Step();
+    const Eigen::Vector3d Fr = plant.LinkContact(tip).F_W, Fo = plant.ObstacleContact(id).F_W;
+    worst_balance = std::max(worst_balance, (Fr + Fo).norm());
+    if (s >= 1400) mean_robot += Fr / 100.0;
+  }
+  const double dx = plant.ObstaclePose(id).translation().x() - f.X_WO.translation().x();
+  EXPECT_NEAR(dx, F / f.stiffness.x(), 0.02 * F / f.stiffness.x());
+  EXPECT_NEAR(mean_robot.x(), -F, 0.01 * F);  // the arm pushes back on the robot
+  EXPECT_LT(worst_balance, 1e-9);
+  EXPECT_NEAR(plant.ObstaclePose(id).translation().z(), 0.5, 1e-9);  // no gravity on the proxy
+  EXPECT_LT(testing::AngleBetween(plant.ObstaclePose(id), f.X_WO), 1e-12);  // rotation locked
+  const double depth = plant.LinkContact(tip).penetration;
+  EXPECT_NEAR(depth, F / f.skin.stiffness, 0.05 * F / f.skin.stiffness);
+  std::cout << "[ measured ] forearm: displacement " << dx << " m vs F/K " << F / f.stiffness.x()
+            << " m, skin depth " << depth << " m vs F/k " << F / f.skin.stiffness
+            << ", robot reading " << mean_robot.x() << " N\n";
+}
+
+TEST(PlantForearm, AnchorMotionMovesTheProxy) {
+  const RobotDescription d = LoadRobotDescription(WriteFile("pusher.urdf", PusherUrdf()));
+  Plant plant(d, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)));
+  ForearmConfig f;
+  f.X_WO = Eigen::Translation3d(0.3, 0, 0.5) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX());
+  f.anchor_velocity_W = Eigen::Vector3d(-0.1, 0, 0);
+  f.motion_start = 0.1;
+  f.motion_duration = 0.5;
+  const int id = plant.AddForearmProxy(f);
+  for (int s = 0; s < 1000; ++s) plant.Step();
+  // Anchor moved 0.05 m; after 0.4 s at rest the spring-damper has settled on it.
+  EXPECT_NEAR(plant.ForearmAnchor(id).x(), 0.25, 1e-12);
+  EXPECT_NEAR(plant.ObstaclePose(id).translation().x(), 0.25, 1e-5);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(PlantDeterminism, TwoIdenticalPlantsGiveBitIdenticalTrajectories) {
+  const RobotDescription d = LoadRobotDescription(WriteFile("branched.urdf", BranchedUrdf()));
+  auto run = [&]() {
+    Plant plant(d, SomeBasePose());
+    plant.AddStaticBox(SomeBasePose() * Eigen::Translation3d(0.1, 0.0, 0.45),
+                       Eigen::Vector3d(0.4, 0.4, 0.05), kWood);
+    ForearmConfig f;
+    f.X_WO = SomeBasePose() * Eigen::Translation3d(0.2, 0.2, 0.5);
+    plant.AddForearmProxy(f);
+    plant.SetLinkContactMaterial(d.LinkIndex("l5"), OptoForceDomeMaterial());
+    plant.SetState(Eigen::VectorXd::Zero(plant.num_dofs()), Eigen::VectorXd::Zero(plant.num_dofs()));
+    Eigen::VectorXd tau(plant.num_dofs());
+    std::vector<double> trace;
+    for (int s = 0; s < 2000; ++s) {
+      const double t = s * 1e-3;
+      tau << 3 * std::sin(5 * t), 2 * std::cos(3 * t), 0.5 * std::sin(7 * t), 0.2 * std::cos(11 * t);
+      plant.SetJointTorques(tau);
+      plant.Step();
+      for (int k = 0; k < plant.num_dofs(); ++k) trace.push_back(plant.q()[k]);
+    }
+    EXPECT_TRUE(plant.StateFinite());
+    return trace;
+  };
+  const std::vector<double> a = run(), b = run();
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+}
+
+TEST(PlantApi, RejectsBadInputs) {
+  const RobotDescription d = LoadRobotDescription(WriteFile("pendulum.urdf", PendulumUrdf()));
+  PhysicsConfig bad;
+  bad.dt = 0;
+  EXPECT_THROW(Plant(d, Eigen::Isometry3d::Identity(), bad), std::invalid_argument);
+  bad = PhysicsConfig{};
+  bad.contact_breaking_threshold = 0.002;  // differs from the process-wide value already in use
+  EXPECT_THROW(Plant(d, Eigen::Isometry3d::Identity(), bad), std::invalid_argument);
+  Plant plant(d, Eigen::Isometry3d::Identity());
+  EXPECT_THROW(plant.SetState(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)),
+               std::invalid_argument);
+  EXPECT_FALSE(plant.SetJointTorques(Eigen::VectorXd::Zero(3)));
+  EXPECT_FALSE(plant.SetJointTorques(Eigen::VectorXd::Constant(1, NAN)));
+  EXPECT_THROW(plant.SetLinkContactMaterial(1, OptoForceDomeMaterial()), std::invalid_argument)
+      << "the arm has no collision geometry";
+  EXPECT_THROW(plant.AddStaticBox(Eigen::Isometry3d::Identity(), Eigen::Vector3d(1, 0, 1), kWood),
+               std::invalid_argument);
+  // A mimic joint that is not frozen is refused with the joint named.
+  RobotDescription mimic = d;
+  Joint extra = mimic.joints[0];
+  extra.name = "follower";
+  extra.parent_link = 1;
+  extra.child_link = 2;
+  extra.mimic_joint = "hinge";
+  Link arm2 = mimic.links[1];
+  arm2.name = "arm2";
+  arm2.parent_joint = 1;
+  mimic.joints.push_back(extra);
+  mimic.links.push_back(arm2);
+  try {
+    Plant p(mimic, Eigen::Isometry3d::Identity());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 'follower'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace refshape::sim
