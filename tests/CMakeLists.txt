@@ -33,3 +33,8 @@ add_dependencies(cli_tests refshape)
 refshape_add_test(sim_plant_tests
   SOURCES sim/plant_test_util.cc sim/urdf_loader_test.cc sim/plant_test.cc
   LIBS refshape::sim GTest::gmock)
+
+# Counting allocations replaces the global operator new and Bullet's allocator: its own program.
+refshape_add_test(sim_plant_alloc_tests
+  SOURCES sim/plant_test_util.cc sim/plant_alloc_test.cc
+  LIBS refshape::sim PkgConfig::BULLET)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <numbers>
 #include <random>
 
 #include "plant_test_util.h"
@@ -356,7 +357,7 @@ TEST(PlantForearm, StaticDisplacementIsFOverKAndForcesAreOpposite) {
   Plant plant(d, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)));
   ForearmConfig f;
   f.X_WO = Eigen::Translation3d(kTipRadius + f.radius, 0, 0.5) *
-           Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX());  // axis along world y
+           Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX());  // axis along world y
   const int id = plant.AddForearmProxy(f);
   const int tip = d.LinkIndex("tip");
   plant.SetState(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
@@ -387,7 +388,7 @@ TEST(PlantForearm, AnchorMotionMovesTheProxy) {
   const RobotDescription d = LoadRobotDescription(WriteFile("pusher.urdf", PusherUrdf()));
   Plant plant(d, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)));
   ForearmConfig f;
-  f.X_WO = Eigen::Translation3d(0.3, 0, 0.5) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX());
+  f.X_WO = Eigen::Translation3d(0.3, 0, 0.5) * Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX());
   f.anchor_velocity_W = Eigen::Vector3d(-0.1, 0, 0);
   f.motion_start = 0.1;
   f.motion_duration = 0.5;
@@ -433,10 +434,10 @@ TEST(PlantApi, RejectsBadInputs) {
   PhysicsConfig bad;
   bad.dt = 0;
   EXPECT_THROW(Plant(d, Eigen::Isometry3d::Identity(), bad), std::invalid_argument);
+  Plant plant(d, Eigen::Isometry3d::Identity());  // sets the process-wide breaking threshold
   bad = PhysicsConfig{};
-  bad.contact_breaking_threshold = 0.002;  // differs from the process-wide value already in use
+  bad.contact_breaking_threshold = 0.002;  // differs from the value already in use
   EXPECT_THROW(Plant(d, Eigen::Isometry3d::Identity(), bad), std::invalid_argument);
-  Plant plant(d, Eigen::Isometry3d::Identity());
   EXPECT_THROW(plant.SetState(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)),
                std::invalid_argument);
   EXPECT_FALSE(plant.SetJointTorques(Eigen::VectorXd::Zero(3)));
@@ -463,6 +464,60 @@ TEST(PlantApi, RejectsBadInputs) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("joint 'follower'"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace refshape::sim
+
+namespace refshape::sim {
+namespace {
+
+// The benchmark case of BULLET.md: a 7-DoF chain whose fingertip sensor presses on a wooden box,
+// held by a joint PD (no gravity, so no model is needed). Reports steps/s; checks the contact.
+TEST(PlantPerformance, SevenDofArmWithSensorInContact) {
+  const RobotDescription d =
+      LoadRobotDescription(WriteFile("arm7.urdf", testing::SevenDofArmUrdf()));
+  PhysicsConfig cfg;
+  cfg.gravity = 0.0;
+  Plant plant(d, Eigen::Isometry3d::Identity(), cfg);
+  const int sensor = d.LinkIndex("sensor");
+  plant.SetLinkContactMaterial(sensor, OptoForceDomeMaterial());
+  const Eigen::VectorXd q0 = testing::SevenDofDownPosture();
+  plant.SetState(q0, Eigen::VectorXd::Zero(7));
+  const Eigen::Vector3d p_WS = plant.LinkPose(sensor).translation();
+  ASSERT_LT(p_WS.x(), -0.3);
+  // Box top 2 mm above the sphere's lowest point: the PD pushes the sensor into it.
+  const double top = p_WS.z() - 0.01 + 0.002;
+  const int box = plant.AddStaticBox(Eigen::Isometry3d(Eigen::Translation3d(p_WS.x(), p_WS.y(), top - 0.025)),
+                                     Eigen::Vector3d(0.2, 0.2, 0.05), ContactMaterial{5e5, 200, 0.7});
+  Eigen::VectorXd kp(7), kd(7);
+  kp << 300, 300, 200, 200, 50, 20, 2;
+  kd << 10, 10, 5, 5, 1, 0.2, 0.02;
+  Eigen::VectorXd tau(7);
+  auto step = [&]() {
+    tau = kp.cwiseProduct(q0 - plant.q()) - kd.cwiseProduct(plant.qd());
+    plant.SetJointTorques(tau);
+    plant.Step();
+  };
+  for (int s = 0; s < 500; ++s) step();  // settle into contact
+  const int n = 5000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < n; ++s) step();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(plant.StateFinite());
+  const ContactReading& r = plant.LinkContact(sensor);
+  EXPECT_TRUE(r.in_contact);
+  EXPECT_GT(r.F_W.z(), 0.5);  // pushed up by the box
+  EXPECT_NEAR((r.F_W + plant.ObstacleContact(box).F_W).norm(), 0.0, 1e-9);
+  // Only the sensor touches: its reading is the box's whole reaction.
+  for (int i = 0; i < plant.num_links(); ++i)
+    if (i != sensor) {
+      EXPECT_FALSE(plant.LinkContact(i).in_contact) << d.links[i].name;
+    }
+  const double rate = n / wall;
+  ::testing::Test::RecordProperty("steps_per_second", std::to_string(rate));
+  std::cout << "[ measured ] 7-DoF chain, sensor in contact (F_z = " << r.F_W.z() << " N, depth "
+            << r.penetration << " m): " << rate << " steps/s\n";
 }
 
 }  // namespace

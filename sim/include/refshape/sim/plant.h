@@ -22,8 +22,11 @@
 //
 // Phases: the constructor and Add*/Set*Material are setup (they may allocate and throw
 // std::invalid_argument / InputError). SetJointTorques, Step and the getters are per tick: they do
-// not throw and, after the first few steps have sized Bullet's internal pools, do not allocate
-// (tests/sim/plant_alloc_test.cc counts operator new and Bullet's allocator).
+// not throw and never call operator new once the first steps have sized Bullet's arrays. Bullet's
+// own allocator is used only when a NEW broadphase pair of compound shapes appears (its compound
+// collision algorithm allocates a small child array per pair: 2 blocks per forearm approach in the
+// test) and while its arrays grow to a new high-water mark; steady contact allocates nothing.
+// (tests/sim/plant_alloc_test.cc counts operator new and Bullet's allocator hooks.)
 //
 // Determinism: a plant built the same way and driven with the same torques gives bit-identical
 // trajectories. One Plant per thread; every Plant owns its whole Bullet world. Bullet's contact
