@@ -1,5 +1,5 @@
-# refshape::sim — file formats and input checking, the offline replay, and (issue 3) the Bullet plant,
-# sensors, embedded controller, tick loop, recorder and metrics.
+# refshape::sim — file formats and input checking, the offline replay, the Bullet plant, sensors, the
+# embedded controller and its own robot model (KDL), the tick loop, recorder and metrics.
 add_library(refshape_sim
   src/io/input_error.cc
   src/io/atomic_file.cc
@@ -10,10 +10,21 @@ add_library(refshape_sim
   src/scenario.cc
   src/sensor_model.cc
   src/metrics.cc
-  src/run_writer.cc)
+  src/run_writer.cc
+  src/robot_description.cc
+  src/urdf_loader.cc
+  src/plant.cc
+  src/robot_model.cc
+  src/embedded_controller.cc
+  src/differential_ik.cc
+  src/trajectory.cc
+  src/simulation.cc)
 add_library(refshape::sim ALIAS refshape_sim)
 target_include_directories(refshape_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(refshape_sim PRIVATE REFSHAPE_DATA_DIR="${PROJECT_SOURCE_DIR}")
+# Bullet, urdfdom, TinyXML, assimp and KDL are PRIVATE: no type of theirs appears in a public header.
+target_include_directories(refshape_sim PRIVATE ${REFSHAPE_TINYXML_INCLUDE_DIR})
 target_link_libraries(refshape_sim
   PUBLIC refshape::shaper yaml-cpp Eigen3::Eigen
-  PRIVATE refshape::warnings)
-target_compile_definitions(refshape_sim PRIVATE REFSHAPE_DATA_DIR="${PROJECT_SOURCE_DIR}")
+  PRIVATE refshape::warnings PkgConfig::BULLET urdfdom::urdfdom_model console_bridge::console_bridge
+          ${REFSHAPE_TINYXML_LIBRARY} assimp::assimp PkgConfig::OROCOS_KDL)

@@ -39,3 +39,11 @@ endif()
 add_test(NAME replay_matches_independent_reference
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_reference_check.py
           $<TARGET_FILE:refshape> 40)
+refshape_add_test(sim_plant_tests
+  SOURCES sim/plant_test_util.cc sim/urdf_loader_test.cc sim/plant_test.cc
+  LIBS refshape::sim GTest::gmock)
+
+# Counting allocations replaces the global operator new and Bullet's allocator: its own program.
+refshape_add_test(sim_plant_alloc_tests
+  SOURCES sim/plant_test_util.cc sim/plant_alloc_test.cc
+  LIBS refshape::sim PkgConfig::BULLET)
