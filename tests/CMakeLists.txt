@@ -29,3 +29,8 @@ refshape_add_test(cli_tests
   SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc
   LIBS refshape::sim)
 add_dependencies(cli_tests refshape)
+
+# The controller's own model (KDL), the embedded PD controller, the differential IK, the trajectory.
+refshape_add_test(sim_model_tests
+  SOURCES sim/robot_model_test.cc
+  LIBS refshape::sim)

@@ -1,0 +1,138 @@
+#include "refshape/sim/embedded_controller.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace refshape::sim {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+std::string Field(const char* name, int i, const RobotModel& model) {
+  return std::string(name) + "[" + std::to_string(i) + "] (joint '" + model.dof_name(i) + "')";
+}
+
+}  // namespace
+
+std::string ValidateControllerConfig(const ControllerConfig& c, const RobotModel& model) {
+  const int n = model.num_dofs();
+  if (!std::isfinite(c.dt) || c.dt <= 0.0) {
+    return "dt = " + Num(c.dt) + " is out of range: must be a finite number > 0 (s)";
+  }
+  if (!std::isfinite(c.max_damping_number) || c.max_damping_number <= 0.0 ||
+      c.max_damping_number >= 2.0) {
+    return "max_damping_number = " + Num(c.max_damping_number) +
+           " is out of range: must be in (0, 2)";
+  }
+  if (c.kp.size() != n) {
+    return "kp has " + std::to_string(c.kp.size()) + " entries; the model has " +
+           std::to_string(n) + " joints";
+  }
+  if (c.kd.size() != n) {
+    return "kd has " + std::to_string(c.kd.size()) + " entries; the model has " +
+           std::to_string(n) + " joints";
+  }
+  if (c.q_home.size() != 0 && c.q_home.size() != n) {
+    return "q_home has " + std::to_string(c.q_home.size()) + " entries; the model has " +
+           std::to_string(n) + " joints (or leave it empty for zeros)";
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(c.kp(i)) || c.kp(i) <= 0.0) {
+      return Field("kp", i, model) + " = " + Num(c.kp(i)) +
+             " is out of range: must be a finite number > 0 (N m/rad)";
+    }
+    if (!std::isfinite(c.kd(i)) || c.kd(i) <= 0.0) {
+      return Field("kd", i, model) + " = " + Num(c.kd(i)) +
+             " is out of range: must be a finite number > 0 (N m s/rad)";
+    }
+  }
+  const Eigen::VectorXd q_home = c.q_home.size() == n ? c.q_home : Eigen::VectorXd::Zero(n);
+  if (!q_home.allFinite()) return "q_home is not finite";
+  const Eigen::MatrixXd H = model.MassMatrix(q_home);
+  const double margin = 1.0 - c.max_damping_number / 2.0;  // relative, same as a's margin to 2
+  for (int i = 0; i < n; ++i) {
+    const double h = H(i, i);
+    if (!(h > 0.0)) {
+      return "joint '" + model.dof_name(i) + "' has joint-space inertia H_ii = " + Num(h) +
+             " at q_home: the model has no mass beyond it, so no PD gain is stable";
+    }
+    const double a = c.dt * c.kd(i) / h;
+    const double b = c.dt * c.dt * c.kp(i) / h;
+    if (a > c.max_damping_number) {
+      return Field("kd", i, model) + " = " + Num(c.kd(i)) + ": dt*Kd/H_ii = " + Num(a) +
+             " exceeds max_damping_number " + Num(c.max_damping_number) + " (H_ii = " + Num(h) +
+             " kg m^2 at q_home); allowed: kd <= " + Num(c.max_damping_number * h / c.dt);
+    }
+    const double b_max = (4.0 - 2.0 * a) * margin;
+    if (b > b_max) {
+      return Field("kp", i, model) + " = " + Num(c.kp(i)) + ": dt^2*Kp/H_ii = " + Num(b) +
+             " exceeds " + Num(b_max) + " (H_ii = " + Num(h) + " kg m^2 at q_home); allowed: kp <= " +
+             Num(b_max * h / (c.dt * c.dt));
+    }
+  }
+  return {};
+}
+
+EmbeddedController::EmbeddedController(const RobotModel& model, const ControllerConfig& config)
+    : model_(model), config_(config) {
+  const std::string error = ValidateControllerConfig(config, model);
+  if (!error.empty()) throw std::invalid_argument("EmbeddedController: " + error);
+  const int n = model.num_dofs();
+  tau_max_ = model.effort_limits();
+  zeros_ = Eigen::VectorXd::Zero(n);
+  g_ = Eigen::VectorXd::Zero(n);
+  tau_c_ = Eigen::VectorXd::Zero(n);
+  tau_ = Eigen::VectorXd::Zero(n);
+}
+
+ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                             const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                             const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                                             const Eigen::Ref<const Eigen::VectorXd>& qd_ref) noexcept {
+  return Compute(q, qd, q_ref, qd_ref, zeros_);
+}
+
+ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                             const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                             const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                                             const Eigen::Ref<const Eigen::VectorXd>& qd_ref,
+                                             const Eigen::Ref<const Eigen::VectorXd>& tau_extra) noexcept {
+  const int n = num_dofs();
+  if (q.size() != n || qd.size() != n || q_ref.size() != n || qd_ref.size() != n ||
+      tau_extra.size() != n || !q.allFinite() || !qd.allFinite() || !tau_extra.allFinite() ||
+      (mode_ == ControlMode::kPosition && (!q_ref.allFinite() || !qd_ref.allFinite()))) {
+    tau_.setZero();
+    tau_c_.setZero();
+    num_saturated_ = 0;
+    return status_ = ControllerStatus::kNonFiniteInput;
+  }
+  model_.Gravity(q, g_);
+  if (mode_ == ControlMode::kPosition) {
+    tau_c_ = config_.kp.cwiseProduct(q_ref - q) + config_.kd.cwiseProduct(qd_ref - qd) + g_ +
+             tau_extra;
+  } else {
+    tau_c_ = g_ + tau_extra;
+  }
+  num_saturated_ = 0;
+  for (int i = 0; i < n; ++i) {
+    const double limit = tau_max_(i);
+    double t = tau_c_(i);
+    if (t > limit) {
+      t = limit;
+      ++num_saturated_;
+    } else if (t < -limit) {
+      t = -limit;
+      ++num_saturated_;
+    }
+    tau_(i) = t;
+  }
+  return status_ = ControllerStatus::kOk;
+}
+
+}  // namespace refshape::sim
