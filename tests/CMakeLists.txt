@@ -34,3 +34,4 @@ add_dependencies(cli_tests refshape)
 refshape_add_test(sim_model_tests
   SOURCES sim/robot_model_test.cc
   LIBS refshape::sim)
+target_sources(sim_model_tests PRIVATE sim/controller_test.cc sim/ik_test.cc sim/trajectory_test.cc)
