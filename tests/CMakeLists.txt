@@ -35,3 +35,7 @@ refshape_add_test(sim_model_tests
   SOURCES sim/robot_model_test.cc
   LIBS refshape::sim)
 target_sources(sim_model_tests PRIVATE sim/controller_test.cc sim/ik_test.cc sim/trajectory_test.cc)
+# Counting allocations replaces the global operator new: its own program.
+refshape_add_test(sim_model_alloc_tests
+  SOURCES sim/model_alloc_test.cc
+  LIBS refshape::sim)

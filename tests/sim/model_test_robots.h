@@ -14,6 +14,13 @@
 
 namespace refshape::sim::testing {
 
+// prefix + number (built by appending: GCC 12 warns falsely on "literal" + std::string).
+inline std::string Name(const char* prefix, int i) {
+  std::string s(prefix);
+  s += std::to_string(i);
+  return s;
+}
+
 inline Eigen::Isometry3d Pose(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy = Eigen::Vector3d::Zero()) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   // URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll).
@@ -70,9 +77,9 @@ inline RobotDescription MakePlanarArm(const PlanarArm& arm) {
     const double x_offset = i == 0 ? 0.0 : arm.length[i - 1];
     Eigen::Matrix3d I;  // a full (off-diagonal) tensor, irrelevant to planar gravity
     I << 0.02, 0.001, -0.002, 0.001, 0.03, 0.0015, -0.002, 0.0015, 0.01;
-    d.links.push_back(MakeLink("link" + std::to_string(child), static_cast<int>(i), arm.mass[i],
+    d.links.push_back(MakeLink(Name("link", child), static_cast<int>(i), arm.mass[i],
                                Eigen::Vector3d(arm.com[i], 0.0, 0.0), I, Eigen::Vector3d(0.3, -0.2, 0.1)));
-    d.joints.push_back(MakeJoint("j" + std::to_string(child), JointType::kRevolute,
+    d.joints.push_back(MakeJoint(Name("j", child), JointType::kRevolute,
                                  static_cast<int>(i), child, Pose(Eigen::Vector3d(x_offset, 0, 0)),
                                  -Eigen::Vector3d::UnitY()));
   }
@@ -161,9 +168,9 @@ inline RobotDescription MakeLwrLikeArm() {
   d.links.push_back(MakeLink("base", -1, 1.21, Eigen::Vector3d(0, 0, 0.048),
                              Eigen::Vector3d(0.0263, 0.0281, 0.0307).asDiagonal()));
   for (int i = 0; i < 7; ++i) {
-    d.links.push_back(MakeLink("link" + std::to_string(i + 1), i, mass[i], com[i],
+    d.links.push_back(MakeLink(Name("link", i + 1), i, mass[i], com[i],
                                inertia[i].asDiagonal()));
-    d.joints.push_back(MakeJoint("a" + std::to_string(i + 1), JointType::kRevolute, i, i + 1,
+    d.joints.push_back(MakeJoint(Name("a", i + 1), JointType::kRevolute, i, i + 1,
                                  Pose({0, 0, z[i]}), axis[i], -limit[i] * kDeg, limit[i] * kDeg,
                                  vmax[i], tmax[i]));
   }
