@@ -109,33 +109,6 @@ void ValidateDescription(const RobotDescription& d) {
 
 }  // namespace
 
-RobotDescription FreezeJoints(const RobotDescription& description,
-                              const std::vector<std::pair<std::string, double>>& joint_positions) {
-  RobotDescription out = description;
-  for (const auto& [name, q0] : joint_positions) {
-    const int index = out.JointIndex(name);
-    if (index < 0) Fail("FreezeJoints: no joint named '" + name + "'");
-    Joint& j = out.joints[index];
-    if (j.type == JointType::kFixed) Fail("FreezeJoints: joint '" + name + "' is already fixed");
-    const bool limited = j.type == JointType::kRevolute || j.type == JointType::kPrismatic;
-    if (!std::isfinite(q0) || (limited && (q0 < j.lower || q0 > j.upper))) {
-      Fail("FreezeJoints: joint '" + name + "' position " + Num(q0) + " is out of range; allowed: [" +
-           Num(j.lower) + ", " + Num(j.upper) + "]");
-    }
-    const Eigen::Vector3d a = j.axis.normalized();
-    Eigen::Isometry3d X_JJq = Eigen::Isometry3d::Identity();
-    if (j.type == JointType::kPrismatic) {
-      X_JJq.translation() = a * q0;
-    } else {
-      X_JJq.linear() = Eigen::AngleAxisd(q0, a).toRotationMatrix();
-    }
-    j.X_PJ = j.X_PJ * X_JJq;
-    j.type = JointType::kFixed;
-    j.mimic_joint.clear();
-  }
-  return out;
-}
-
 struct RobotModel::Impl {
   RobotDescription description;
   RobotModelOptions options;

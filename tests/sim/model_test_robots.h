@@ -204,6 +204,19 @@ inline std::vector<Eigen::Isometry3d> ReferenceLinkPoses(const RobotDescription&
   return X;
 }
 
+// Makes joint `name` rigid at q0 (X_PJ <- X_PJ * Rot(axis, q0)): a test-local stand-in for the URDF
+// loader's FreezeJoints, so these tests do not depend on the loader.
+inline RobotDescription FreezeForTest(RobotDescription d, const std::string& name, double q0) {
+  for (Joint& j : d.joints) {
+    if (j.name != name) continue;
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+    motion.linear() = Eigen::AngleAxisd(q0, j.axis.normalized()).toRotationMatrix();
+    j.X_PJ = j.X_PJ * motion;
+    j.type = JointType::kFixed;
+  }
+  return d;
+}
+
 // U(q) = -sum_i m_i g_W . p_WCi  [J], over every link (fixed ones included).
 inline double PotentialEnergy(const RobotDescription& d, const Eigen::VectorXd& q,
                               const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& g_W) {

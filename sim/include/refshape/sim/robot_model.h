@@ -10,6 +10,7 @@
 //   q  the generalised coordinates: one per movable (non-fixed) joint, in the order of
 //      RobotDescription::MovableJoints() [rad or m]. Fixed joints are rigid (KDL Joint::None)
 //      segments, so fixed branches (e.g. frozen fingers) still contribute mass to gravity/inertia.
+//      Freeze the finger joints (urdf_loader.h FreezeJoints) before building the arm's model.
 //   For a revolute joint with joint-frame axis a, the child link pose is X_PL(q) = X_PJ * Rot(a, q);
 //   for a prismatic one X_PL(q) = X_PJ * Trans(a q).
 //
@@ -37,7 +38,6 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "refshape/sim/robot_description.h"
@@ -64,14 +64,6 @@ struct RobotModelOptions {
   Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  // [m/s^2]
   ModelMismatch mismatch;
 };
-
-// Returns a copy of `description` in which each named joint is made rigid at the given position
-// [rad or m]: its X_PJ becomes X_PJ * Rot(axis, q0) (or * Trans(axis q0)) and its type kFixed, so
-// every link keeps its pose. Use it to freeze the fingers before building the arm controller's model.
-// Throws std::invalid_argument naming the joint if it is unknown, already fixed, or q0 is non-finite
-// or outside [lower, upper] of a limited joint.
-RobotDescription FreezeJoints(const RobotDescription& description,
-                              const std::vector<std::pair<std::string, double>>& joint_positions);
 
 class RobotModel {
  public:
