@@ -1,3 +1,9 @@
 add_executable(bench_shaper shaper_step_bench.cc)
 target_link_libraries(bench_shaper PRIVATE refshape::shaper benchmark::benchmark refshape::warnings)
 set_target_properties(bench_shaper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The controller's own model (KDL), the embedded controller and the IK step, on a 7-DoF chain.
+add_executable(bench_controller_model controller_model_bench.cc)
+target_include_directories(bench_controller_model PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_controller_model PRIVATE refshape::sim benchmark::benchmark refshape::warnings)
+set_target_properties(bench_controller_model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
