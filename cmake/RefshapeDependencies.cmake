@@ -22,3 +22,6 @@ find_library(REFSHAPE_TINYXML_LIBRARY tinyxml REQUIRED)
 find_path(REFSHAPE_TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
 # Collision meshes (convex hulls) and render visuals.
 find_package(assimp REQUIRED)
+# The embedded controller's own robot model: Orocos KDL 1.5 (Debian liborocos-kdl-dev; kdl_parser is
+# not used, it drags in ROS: robot_model.cc converts a RobotDescription to a KDL::Tree itself).
+pkg_check_modules(OROCOS_KDL REQUIRED IMPORTED_TARGET orocos-kdl>=1.5)
