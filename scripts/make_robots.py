@@ -633,8 +633,15 @@ def limit_cost(v, lo, hi, power=8):
     return float(np.sum(((v - mid) / half) ** power))
 
 
-def home_cost_grad(task, q_template, d_target, w_sing=0.02):
-    """Gradient (finite differences) of limit_cost - w_sing * log det(J J^T) of the full task."""
+def home_cost_grad(task, q_template, d_target, w_sing=0.02, w_dec=0.05):
+    """Null-space cost of a home posture and its gradient (forward differences):
+
+        limit_cost(q) - w_sing * sum(log sigma_i(J)) + w_dec * (cos^2 A2 + cos^2 E1 + cos^2 A4)
+
+    The last term keeps each roll axis (A1, E1, A4) away from the next-but-one roll axis and each
+    pitch axis pair (A2/A3, A3/A5) away from parallel: with parallel axes the joint-space inertia
+    couples them so strongly (correlation ~0.96 for A1/E1 at A2 = -26 deg) that no diagonal PD
+    damps both the slow in-phase and the fast anti-phase mode (see gains())."""
     lo, hi = limits(task.robot, task.joints)
 
     def cost(v):
@@ -642,7 +649,8 @@ def home_cost_grad(task, q_template, d_target, w_sing=0.02):
         J = jp if d_target is None else np.vstack([jp, jd])
         s = np.linalg.svd(J, compute_uv=False)
         s = s[s > 1e-9][:5]
-        return limit_cost(v, lo, hi) - w_sing * float(np.sum(np.log(s)))
+        dec = math.cos(v[1]) ** 2 + math.cos(v[2]) ** 2 + math.cos(v[4]) ** 2
+        return limit_cost(v, lo, hi) - w_sing * float(np.sum(np.log(s))) + w_dec * dec
 
     def grad(v):  # forward differences: accurate enough to steer the null space
         g = np.zeros_like(v)
@@ -829,27 +837,56 @@ def path_report(robot, X_W_base, sensor_link, axis, q_home, keep_direction=True)
 
 DT = 0.001            # control / physics step [s]
 KP = [2000.0, 2000.0, 1500.0, 1500.0, 1000.0, 500.0, 300.0]  # nominal stiffness [N m/rad]
-ZETA = 0.8            # damping ratio per joint
-W_MAX = 120.0         # cap on each joint's natural frequency [rad/s]: dt * W_MAX = 0.12
+ZETA = 0.8            # starting damping ratio per joint
+W_MAX = 150.0         # cap on each joint's own natural frequency [rad/s]
+DAMPING_CAP = 0.5     # dt * lambda_max(M^-1 Kd) allowed (explicit integration is stable below 2)
+
+
+def modal_damping(M, kp, kd):
+    """Smallest damping ratio -Re(s)/|s| of the linearised loop M q'' + Kd q' + Kp q = 0."""
+    n = len(kp)
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ np.diag(kp), -Minv @ np.diag(kd)]])
+    s = np.linalg.eigvals(A)
+    return float(np.min(-s.real / np.abs(s)))
 
 
 def gains(M):
-    """Joint PD gains from the joint-space inertia M(q_home) [kg m^2].
+    """Diagonal joint PD gains from the joint-space inertia M(q_home) [kg m^2]:
 
-    m_j = 1 / (M^-1)_jj is the inertia joint j feels when the other joints are free (<= M_jj);
-    kp_j = min(KP_j, W_MAX^2 m_j) keeps every joint's natural frequency sqrt(kp_j / m_j) below
-    W_MAX (the light wrist joints get less than nominal), kd_j = 2 ZETA sqrt(kp_j m_j);
-    both rounded to 2 significant digits. Explicit-integration check: dt * lambda_max(M^-1 Kd)
-    and dt * sqrt(lambda_max(M^-1 Kp)) must be well below 1 (BULLET.md)."""
+      kp_j = min(KP_j, W_MAX^2 M_jj)   (the light wrist gets less than nominal),
+      kd   = argmax of the smallest modal damping ratio of M q'' + Kd q' + Kp q = 0 subject to
+             dt * lambda_max(M^-1 Kd) <= DAMPING_CAP (coordinate search in log kd, from
+             kd_j = 2 ZETA sqrt(kp_j m_j), m_j = 1 / (M^-1)_jj the inertia joint j feels when the
+             others are free), both rounded to 2 significant digits.
+    Returns kp, kd, smallest modal damping ratio, dt*lambda_max(M^-1 Kd),
+    dt*sqrt(lambda_max(M^-1 Kp)) (both must stay well below 1 for explicit PD, BULLET.md)."""
     Minv = np.linalg.inv(M)
-    m = 1.0 / np.diag(Minv)
-    kp = np.minimum(np.array(KP), W_MAX ** 2 * m)
+    kp = np.minimum(np.array(KP), W_MAX ** 2 * np.diag(M))
     kp = np.array([float(f"{x:.2g}") for x in kp])
-    kd = np.array([float(f"{x:.2g}") for x in 2.0 * ZETA * np.sqrt(kp * m)])
-    lam_d = max(abs(np.linalg.eigvals(Minv @ np.diag(kd))))
+
+    def lam(kd):
+        return DT * max(abs(np.linalg.eigvals(Minv @ np.diag(kd))))
+
+    kd = 2.0 * ZETA * np.sqrt(kp / np.diag(Minv))
+    while lam(kd) > DAMPING_CAP:
+        kd *= 0.9
+    best, f = modal_damping(M, kp, kd), 1.5
+    while f > 1.01:
+        improved = False
+        for j in range(len(kd)):
+            for scale in (f, 1.0 / f):
+                trial = kd.copy()
+                trial[j] *= scale
+                if lam(trial) <= DAMPING_CAP:
+                    z = modal_damping(M, kp, trial)
+                    if z > best + 1e-9:
+                        best, kd, improved = z, trial, True
+        if not improved:
+            f = math.sqrt(f)
+    kd = np.array([float(f"{x:.2g}") for x in kd])
     lam_p = max(abs(np.linalg.eigvals(Minv @ np.diag(kp))))
-    zeta = kd / (2.0 * np.sqrt(kp * m))
-    return kp, kd, zeta, DT * lam_d, DT * math.sqrt(lam_p)
+    return kp, kd, modal_damping(M, kp, kd), lam(kd), DT * math.sqrt(lam_p)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -909,7 +946,7 @@ def verify(label, robot, X_W_base, sensor_link, q_home, printer):
     rep = path_report(robot, X_W_base, sensor_link, (0, 0, 1), q_home, keep_direction=True)
     rep3 = path_report(robot, X_W_base, sensor_link, (0, 0, 1), q_home, keep_direction=False)
     M = mass_matrix(robot, q_home, ARM_JOINTS, X_W_base)
-    kp, kd, zeta, dkd, dwn = gains(M)
+    kp, kd, zeta_min, dkd, dwn = gains(M)
     pr = printer
     pr(f"== {label}")
     pr(f"  FK(q_home) {sensor_link} = [{p[0]:.9f}, {p[1]:.9f}, {p[2]:.9f}] m,"
@@ -937,9 +974,12 @@ def verify(label, robot, X_W_base, sensor_link, q_home, printer):
        f" {1000 * rep3['lead_min']:.1f} mm (others); arm links at y >= {-rep3['arm_front']:.3f} m")
     pr(f"  M(q_home) diagonal [kg m^2]: {np.array2string(np.diag(M), precision=4)}")
     pr(f"  1/(M^-1)_jj [kg m^2]:        {np.array2string(1.0 / np.diag(np.linalg.inv(M)), precision=4)}")
-    pr(f"  kp {kp.tolist()}  kd {kd.tolist()}  zeta {np.array2string(zeta, precision=2)}")
+    zeta_d = kd / (2.0 * np.sqrt(kp * np.diag(M)))
+    pr(f"  kp {kp.tolist()}  kd {kd.tolist()}")
+    pr(f"  damping ratio per joint kd/(2 sqrt(kp M_jj)) {np.array2string(zeta_d, precision=2)};"
+       f" smallest modal damping ratio of the coupled loop {zeta_min:.2f}")
     pr(f"  dt*lambda_max(M^-1 Kd) = {dkd:.3f}, dt*sqrt(lambda_max(M^-1 Kp)) = {dwn:.3f}"
-       f" (dt = {DT} s; both must be << 1)")
+       f" (dt = {DT} s; explicit PD is unstable above 2)")
     return dict(rep=rep, rep3=rep3, kp=kp, kd=kd, M=M)
 
 

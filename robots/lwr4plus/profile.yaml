@@ -9,13 +9,13 @@ sensors:                          # sphere sensors: the link origin is the centr
   - {name: tool, link: tool_sensor, radius: 0.01}
 controlled_point: {link: tool_sensor, offset: [0.0, 0.0, 0.0]}   # m, in the link frame
 home:                             # rad; FK puts the controlled point at P0
-  lwr_a1: 0.819366503408
-  lwr_a2: 0.922951702121
-  lwr_e1: 1.137658480978
+  lwr_a1: 0.800795330282
+  lwr_a2: 0.958384068512
+  lwr_e1: 1.202724633099
   lwr_a3: -1.254665112819
-  lwr_a4: 0.793400050181
-  lwr_a5: 1.269474571121
+  lwr_a4: 0.730691641209
+  lwr_a5: 1.242226118876
   lwr_a6: 0.0
 controller:                       # joint PD + gravity compensation
-  kp: [2000.0, 2000.0, 1500.0, 1500.0, 120.0, 62.0, 1.3]   # N m/rad
-  kd: [55.0, 57.0, 20.0, 31.0, 1.6, 0.82, 0.017]   # N m s/rad
+  kp: [2000.0, 2000.0, 1500.0, 1500.0, 190.0, 99.0, 2.0]   # N m/rad
+  kd: [130.0, 97.0, 30.0, 58.0, 1.7, 0.86, 0.018]   # N m s/rad

@@ -27,13 +27,13 @@ sensors:                          # sphere sensors: the link origin is the centr
   - {name: th, link: th_sensor, radius: 0.01}
 controlled_point: {link: ff_sensor, offset: [0.0, 0.0, 0.0]}   # m, in the link frame
 home:                             # rad; FK puts the controlled point at P0
-  lwr_a1: -0.933131352999
-  lwr_a2: -0.458959545044
-  lwr_e1: -0.177044496874
-  lwr_a3: 1.105756887884
-  lwr_a4: 0.842991020963
-  lwr_a5: -1.049478839927
-  lwr_a6: 0.14377037729
+  lwr_a1: 1.465256172281
+  lwr_a2: 1.238133499645
+  lwr_e1: 1.168115647735
+  lwr_a3: -1.277100572683
+  lwr_a4: 1.209088284537
+  lwr_a5: 1.234807855426
+  lwr_a6: -1.280321284282
 controller:                       # joint PD + gravity compensation
-  kp: [1800.0, 2000.0, 600.0, 1500.0, 450.0, 500.0, 68.0]   # N m/rad
-  kd: [24.0, 74.0, 8.0, 29.0, 6.0, 8.6, 0.91]   # N m s/rad
+  kp: [2000.0, 2000.0, 1500.0, 1500.0, 1000.0, 500.0, 120.0]   # N m/rad
+  kd: [89.0, 120.0, 27.0, 81.0, 5.0, 15.0, 0.8]   # N m s/rad
