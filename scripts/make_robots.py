@@ -69,14 +69,6 @@ def pose(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)):
     return t
 
 
-def matrix_rpy(r):
-    """Inverse of rpy_matrix (pitch kept in (-pi/2, pi/2))."""
-    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
-    roll = math.atan2(r[2, 1], r[2, 2])
-    yaw = math.atan2(r[1, 0], r[0, 0])
-    return np.array([roll, pitch, yaw])
-
-
 # ---------------------------------------------------------------------------------------------
 # Model data structures
 
@@ -159,15 +151,6 @@ class Robot:
                 out.append(j.name)
             name = j.parent
         return out[::-1]
-
-    def descendants(self, joint_name):
-        j = self.joint(joint_name)
-        out, stack = [], [j.child]
-        while stack:
-            n = stack.pop()
-            out.append(n)
-            stack.extend(k.child for k in self.joints if k.parent == n)
-        return out
 
 
 # ---------------------------------------------------------------------------------------------
