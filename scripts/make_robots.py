@@ -834,6 +834,17 @@ def modal_damping(M, kp, kd):
     return float(np.min(-s.real / np.abs(s)))
 
 
+def discrete_radius(M, kp, kd, dt=DT):
+    """Spectral radius of the PD loop integrated by semi-implicit Euler (as Bullet does):
+    v+ = v + dt M^-1 (-Kp q - Kd v), q+ = q + dt v+. Below 1 = stable; its distance from 1 is the
+    per-step decay of the slowest mode."""
+    n = len(kp)
+    a = -np.linalg.inv(M) @ np.diag(kp)
+    b = -np.linalg.inv(M) @ np.diag(kd)
+    A = np.block([[np.eye(n) + dt * dt * a, dt * (np.eye(n) + dt * b)], [dt * a, np.eye(n) + dt * b]])
+    return float(max(abs(np.linalg.eigvals(A))))
+
+
 def gains(M):
     """Diagonal joint PD gains from the joint-space inertia M(q_home) [kg m^2]:
 
@@ -962,7 +973,12 @@ def verify(label, robot, X_W_base, sensor_link, q_home, printer):
     pr(f"  damping ratio per joint kd/(2 sqrt(kp M_jj)) {np.array2string(zeta_d, precision=2)};"
        f" smallest modal damping ratio of the coupled loop {zeta_min:.2f}")
     pr(f"  dt*lambda_max(M^-1 Kd) = {dkd:.3f}, dt*sqrt(lambda_max(M^-1 Kp)) = {dwn:.3f}"
-       f" (dt = {DT} s; explicit PD is unstable above 2)")
+       f" (dt = {DT} s; explicit PD is unstable above 2); semi-implicit Euler spectral radius"
+       f" {discrete_radius(M, kp, kd):.6f}")
+    C = jp @ np.diag(1.0 / kp) @ jp.T  # Cartesian compliance of the PD at the point [m/N]
+    pr(f"  static stiffness of the PD at {sensor_link} along the motion: "
+       f"{1.0 / (MOTION_DIR @ C @ MOTION_DIR):.0f} N/m (along x, z: {1.0 / C[0, 0]:.0f},"
+       f" {1.0 / C[2, 2]:.0f} N/m)")
     return dict(rep=rep, rep3=rep3, kp=kp, kd=kd, M=M)
 
 
