@@ -14,11 +14,15 @@ endfunction()
 
 refshape_add_test(shaper_tests
   SOURCES shaper/switching_test.cc shaper/reference_shaper_test.cc shaper/golden_test.cc
+          shaper/strategies_test.cc
   LIBS refshape::shaper)
 
 # Counting allocations replaces the global operator new: keep it in its own program.
 refshape_add_test(shaper_alloc_tests
   SOURCES shaper/no_allocation_test.cc
+  LIBS refshape::shaper)
+refshape_add_test(strategy_alloc_tests
+  SOURCES shaper/strategies_no_allocation_test.cc
   LIBS refshape::shaper)
 
 refshape_add_test(sim_io_tests

@@ -1,0 +1,31 @@
+// ShaperStrategy (`shaper`, the paper): ReferenceShaper (eqs. 2-11, reference_shaper.h) behind the
+// ReferenceStrategy interface. The law is unchanged; detected() is the shaper's latch and
+// t_detect() its tc. ReferenceShaper keeps its own inline gate and latch, which follow the same
+// rule as ContactDetector (tests check that both detect at the same sample).
+#pragma once
+
+#include "refshape/shaper/reference_shaper.h"
+#include "refshape/shaper/reference_strategy.h"
+
+namespace refshape::shaper {
+
+class ShaperStrategy final : public ReferenceStrategy {
+ public:
+  // Throws std::invalid_argument if ValidateShaperParams(params) is not empty.
+  explicit ShaperStrategy(const ShaperParams& params) : shaper_(params) {}
+
+  const Vec3& Step(double t, const Vec3& sn, const Vec3& force) noexcept override {
+    return shaper_.Step(t, sn, force);
+  }
+  void Reset() noexcept override { shaper_.Reset(); }
+  bool detected() const noexcept override { return shaper_.state().latched; }
+  double t_detect() const noexcept override { return shaper_.state().t_contact; }
+  std::string_view name() const noexcept override { return "shaper"; }
+
+  const ReferenceShaper& shaper() const noexcept { return shaper_; }
+
+ private:
+  ReferenceShaper shaper_;
+};
+
+}  // namespace refshape::shaper

@@ -1,0 +1,92 @@
+#include "refshape/shaper/strategy_params.h"
+
+#include <array>
+#include <cmath>
+
+#include "number_text.h"
+#include "refshape/shaper/contact_detector.h"
+
+namespace refshape::shaper {
+namespace {
+
+constexpr std::array<std::pair<StrategyType, std::string_view>, 6> kNames{{
+    {StrategyType::kShaper, "shaper"},
+    {StrategyType::kNone, "none"},
+    {StrategyType::kStop, "stop"},
+    {StrategyType::kAdmittance, "admittance"},
+    {StrategyType::kImpedance, "impedance"},
+    {StrategyType::kRetract, "retract"},
+}};
+
+bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+std::string PositiveMessage(const std::string& name, double v, std::string_view unit) {
+  return name + " = " + internal::NumberText(v) +
+         " is out of range: must be a finite number > 0 (" + std::string(unit) + ")";
+}
+
+std::string CheckPositiveVec(std::string_view name, const Vec3& v, std::string_view unit) {
+  for (int i = 0; i < 3; ++i)
+    if (!Positive(v[i]))
+      return PositiveMessage(std::string(name) + "[" + std::to_string(i) + "]", v[i], unit);
+  return {};
+}
+
+std::string Prefixed(std::string_view prefix, std::string message) {
+  if (message.empty()) return message;
+  return std::string(prefix) + "." + message;
+}
+
+}  // namespace
+
+std::string_view StrategyTypeName(StrategyType type) noexcept {
+  for (const auto& [t, name] : kNames)
+    if (t == type) return name;
+  return "unknown";
+}
+
+std::optional<StrategyType> ParseStrategyType(std::string_view name) noexcept {
+  for (const auto& [t, n] : kNames)
+    if (n == name) return t;
+  return std::nullopt;
+}
+
+std::string ValidateAdmittanceParams(const AdmittanceParams& p) {
+  return CheckPositiveVec("k_a", p.k_a, "N*s/m");
+}
+
+std::string ValidateImpedanceParams(const ImpedanceParams& p) {
+  if (std::string e = CheckPositiveVec("m", p.m, "kg"); !e.empty()) return e;
+  if (std::string e = CheckPositiveVec("d", p.d, "N*s/m"); !e.empty()) return e;
+  return CheckPositiveVec("k", p.k, "N/m");
+}
+
+std::string ValidateRetractParams(const RetractParams& p) {
+  if (!Positive(p.distance)) return PositiveMessage("distance", p.distance, "m");
+  if (!Positive(p.duration)) return PositiveMessage("duration", p.duration, "s");
+  return {};
+}
+
+std::string ValidateStrategyParams(const StrategyParams& p) {
+  if (std::string e = ValidateContactThreshold(p.fth); !e.empty()) return e;
+  switch (p.type) {
+    case StrategyType::kShaper: {
+      ShaperParams shaper = p.shaper;
+      shaper.fth = p.fth;
+      return Prefixed("shaper", ValidateShaperParams(shaper));
+    }
+    case StrategyType::kNone:
+    case StrategyType::kStop:
+      return {};
+    case StrategyType::kAdmittance:
+      return Prefixed("admittance", ValidateAdmittanceParams(p.admittance));
+    case StrategyType::kImpedance:
+      return Prefixed("impedance", ValidateImpedanceParams(p.impedance));
+    case StrategyType::kRetract:
+      return Prefixed("retract", ValidateRetractParams(p.retract));
+  }
+  return "type = " + std::to_string(static_cast<int>(p.type)) +
+         " is out of range: must be one of shaper, none, stop, admittance, impedance, retract";
+}
+
+}  // namespace refshape::shaper
