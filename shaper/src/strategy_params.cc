@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <sstream>
 
 #include "number_text.h"
 #include "refshape/shaper/contact_detector.h"
@@ -64,6 +65,24 @@ std::string ValidateImpedanceParams(const ImpedanceParams& p) {
 std::string ValidateRetractParams(const RetractParams& p) {
   if (!Positive(p.distance)) return PositiveMessage("distance", p.distance, "m");
   if (!Positive(p.duration)) return PositiveMessage("duration", p.duration, "s");
+  return {};
+}
+
+std::string ValidateImpedanceSampling(const ImpedanceParams& p, double dt) {
+  if (!Positive(dt)) return PositiveMessage("dt", dt, "s");
+  for (int i = 0; i < 3; ++i) {
+    const double a = dt * dt * p.k[i] / p.m[i];  // (dt wn)^2
+    const double b = dt * p.d[i] / p.m[i];
+    if (!(a + 2.0 * b < 4.0)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "impedance m[" << i << "] = " << p.m[i] << " kg, d[" << i << "] = " << p.d[i]
+         << " N*s/m, k[" << i << "] = " << p.k[i] << " N/m is unstable at dt = " << dt << " s: ";
+      os.precision(4);
+      os << "needs (dt wn)^2 + 2 dt d/m = " << a + 2.0 * b << " < 4 (raise m or lower k, d or dt)";
+      return os.str();
+    }
+  }
   return {};
 }
 

@@ -390,6 +390,38 @@ TEST(ImpedanceStrategy, ReturnsToTheMovingNominalWhenTheForceVanishes) {
   EXPECT_TRUE(s.detected());  // still latched: the return is the strategy's law, not a re-arm
 }
 
+// The stability bound of the semi-implicit Euler step, (dt wn)^2 + 2 dt D/M < 4, is the real one: a
+// step just inside stays bounded, one just outside grows without bound.
+TEST(ImpedanceStrategy, SamplingBoundIsTheRealStabilityLimit) {
+  EXPECT_EQ(ValidateImpedanceSampling(ImpedanceParams{}, kDt), "");
+  auto params = [](double sum) {  // d/m = 10 1/s; k/m chosen so that the sum is `sum` at 1 kHz
+    ImpedanceParams p;
+    p.m = Vec3::Constant(1.0);
+    p.d = Vec3::Constant(10.0);
+    p.k = Vec3(100.0, (sum - 2.0 * kDt * 10.0) / (kDt * kDt), 100.0);
+    return p;
+  };
+  auto peak_response = [](const ImpedanceParams& p) {
+    ImpedanceStrategy s(kFth, p);
+    double peak = 0.0;
+    for (int i = 0; i < 3000; ++i) {
+      s.Step(i * kDt, Vec3::Zero(), Vec3(0.0, 1.0, 0.0));
+      peak = std::max(peak, std::abs(s.state().e.y()));
+    }
+    return peak * p.k.y();  // in units of the static deflection F/K
+  };
+  EXPECT_EQ(ValidateImpedanceSampling(params(3.9), kDt), "");
+  EXPECT_LT(peak_response(params(3.9)), 10.0);
+  const std::string message = ValidateImpedanceSampling(params(4.1), kDt);
+  EXPECT_EQ(message.rfind("impedance m[1] = 1 kg, d[1] = 10 N*s/m, k[1] = ", 0), 0u) << message;
+  EXPECT_NE(message.find("is unstable at dt = 0.001 s: needs (dt wn)^2 + 2 dt d/m = 4.1"),
+            std::string::npos)
+      << message;
+  EXPECT_GT(peak_response(params(4.1)), 1e6);
+  EXPECT_EQ(ValidateImpedanceSampling(ImpedanceParams{}, 0.0),
+            "dt = 0 is out of range: must be a finite number > 0 (s)");
+}
+
 TEST(ImpedanceStrategy, ReferenceIsC1AtDetection) {
   ImpedanceStrategy s(kFth, ImpedanceParams{});
   const Vec3 force(0.0, 2.0, 0.0);

@@ -16,7 +16,8 @@
 //   later samples:     e' += dt (Df - D e' - K e) / M;   e += dt e'
 // Its fixed point is exactly e = Df/K, e' = 0. The step matrix has determinant 1 - dt D/M and trace
 // 2 - (dt wn)^2 - dt D/M, so it is stable iff (dt wn)^2 + 2 dt D/M < 4 (Jury); at the defaults and
-// 1 kHz that sum is 0.016. Before detection sd = sn bitwise.
+// 1 kHz that sum is 0.016 (ValidateImpedanceSampling checks it for a given dt at setup). Before
+// detection sd = sn bitwise.
 //
 // sd is C1 at tc (e' starts at 0): only its acceleration jumps, by Df/M.
 #pragma once

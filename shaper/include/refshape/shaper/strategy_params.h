@@ -70,6 +70,10 @@ struct StrategyParams {
 std::string ValidateAdmittanceParams(const AdmittanceParams& params);
 std::string ValidateImpedanceParams(const ImpedanceParams& params);
 std::string ValidateRetractParams(const RetractParams& params);
+// For the control period dt [s] (known only when the scenario is set up): empty when the
+// semi-implicit Euler step of impedance_strategy.h is stable on every axis, i.e.
+// (dt wn)^2 + 2 dt d/m < 4 with wn^2 = k/m; otherwise a sentence naming the axis, m, d, k and dt.
+std::string ValidateImpedanceSampling(const ImpedanceParams& params, double dt);
 // fth, then the parameters of the selected type only, with the struct's field name as prefix
 // ("impedance.m[0] = 0 is out of range: ...", "shaper.k[2] = ..."), as in the scenario key path.
 std::string ValidateStrategyParams(const StrategyParams& params);
