@@ -190,6 +190,8 @@ struct AxisCase {
   int axis;  // the surface normal's world axis (+)
 };
 
+void PrintTo(const AxisCase& c, std::ostream* os) { *os << "surface normal axis " << c.axis; }
+
 class ContactAxis : public ::testing::TestWithParam<AxisCase> {};
 
 TEST_P(ContactAxis, NeedsNoCodeChange) {
