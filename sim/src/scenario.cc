@@ -18,6 +18,17 @@
 namespace refshape::sim {
 namespace fs = std::filesystem;
 
+shaper::StrategyParams StrategyConfig::ReferenceParams() const {
+  shaper::StrategyParams p;
+  p.type = shaper::ParseStrategyType(type).value_or(shaper::StrategyType::kNone);
+  p.fth = shaper.fth;
+  p.shaper = shaper;
+  p.admittance = admittance;
+  p.impedance = impedance;
+  p.retract = retract;
+  return p;
+}
+
 double TrajectoryConfig::MotionDuration() const {
   if (duration) return *duration;
   return 1.875 * (end - start).norm() / *contact_velocity;
@@ -183,8 +194,25 @@ void VisitCommon(A& a, Scenario& s) {
   });
   a.Child("sensor", [&](A& c) { Visit(c, s.sensor); });
   a.Child("strategy", [&](A& c) {
-    c.Choice("type", s.strategy.type, {"shaper", "none"});
+    c.Choice("type", s.strategy.type,
+             {"shaper", "none", "stop", "float", "reflex", "admittance", "impedance", "retract"});
     c.Child("shaper", [&](A& p) { VisitShaper(p, s.strategy.shaper); });
+    c.Child("admittance", [&](A& p) {
+      p.NumberOrTriple("k_a", s.strategy.admittance.k_a, Range::Positive("N*s/m"));
+    });
+    c.Child("impedance", [&](A& p) {
+      p.NumberOrTriple("m", s.strategy.impedance.m, Range::Positive("kg"));
+      p.NumberOrTriple("d", s.strategy.impedance.d, Range::Positive("N*s/m"));
+      p.NumberOrTriple("k", s.strategy.impedance.k, Range::Positive("N/m"));
+    });
+    c.Child("retract", [&](A& p) {
+      p.Number("distance", s.strategy.retract.distance, Range::OpenClosed(0.0, 1.0, "m"));
+      p.Number("duration", s.strategy.retract.duration, Range::OpenClosed(0.0, 10.0, "s"));
+    });
+    c.Child("reflex", [&](A& p) {
+      p.Number("gain", s.strategy.reflex.gain, Range::Closed(0.0, 100.0));
+      p.Number("push_time", s.strategy.reflex.push_time, Range::Closed(0.0, 10.0, "s"));
+    });
   });
   a.Child("controller", [&](A& c) { Visit(c, s.controller); });
   a.Child("record", [&](A& c) { Visit(c, s.record); });
@@ -295,8 +323,15 @@ Scenario LoadScenario(const fs::path& path, const std::vector<Override>& overrid
   }
   VisitCommon(r, s);
   m.Finish();
-  if (std::string err = shaper::ValidateShaperParams(s.strategy.shaper); !err.empty())
-    throw InputError({path.string(), 0}, "strategy.shaper: " + err);
+  if (!s.strategy.torque_level()) {
+    if (std::string err = shaper::ValidateStrategyParams(s.strategy.ReferenceParams()); !err.empty())
+      throw InputError({path.string(), 0}, "strategy." + err);
+    if (s.strategy.type == "impedance") {
+      if (std::string err = shaper::ValidateImpedanceSampling(s.strategy.impedance, s.physics.dt);
+          !err.empty())
+        throw InputError({path.string(), 0}, "strategy.impedance: " + err);
+    }
+  }
   if (s.trajectory.hold + s.trajectory.MotionDuration() > 1e6)
     throw InputError({path.string(), 0}, "trajectory too long");
   return s;

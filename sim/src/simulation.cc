@@ -5,7 +5,8 @@
 #include <optional>
 #include <sstream>
 
-#include "refshape/shaper/reference_shaper.h"
+#include "refshape/shaper/contact_detector.h"
+#include "refshape/shaper/reference_strategy.h"
 #include "refshape/sim/differential_ik.h"
 #include "refshape/sim/embedded_controller.h"
 #include "refshape/sim/io/input_error.h"
@@ -45,7 +46,8 @@ struct Simulation::Impl {
   std::optional<EmbeddedController> controller;
   std::optional<DifferentialIk> ik;
   std::optional<QuinticTrajectory> trajectory;
-  std::optional<shaper::ReferenceShaper> shaper;
+  std::unique_ptr<shaper::ReferenceStrategy> reference;  // reference-level strategies
+  std::optional<shaper::ContactDetector> detector;       // torque-level strategies (float, reflex)
   std::vector<SensorModel> sensors;
   std::vector<int> sensor_links;
   int controlled_link = -1;
@@ -190,7 +192,11 @@ void Simulation::Impl::Setup() {
 
   trajectory.emplace(s.trajectory.start, s.trajectory.end, s.trajectory.MotionDuration(), s.trajectory.hold);
   facts.motion_duration = s.trajectory.MotionDuration();
-  if (s.strategy.type == "shaper") shaper.emplace(s.strategy.shaper);
+  if (s.strategy.torque_level()) {
+    detector.emplace(s.strategy.shaper.fth);
+  } else {
+    reference = shaper::MakeReferenceStrategy(s.strategy.ReferenceParams());
+  }
   for (std::size_t i = 0; i < sensor_links.size(); ++i)
     sensors.emplace_back(s.sensor, s.physics.dt, s.seed * 1000003ULL + i);
   BuildScene();
@@ -272,7 +278,10 @@ SimulationResult Simulation::Run() {
 
   const Eigen::VectorXd& vmax = m.model->velocity_limits();
   Eigen::Vector3d sd_prev = s.trajectory.start;
-  bool detected_none = false;
+  Eigen::VectorXd tau_extra = Eigen::VectorXd::Zero(n), q_hold = Eigen::VectorXd::Zero(n),
+                  zeros = Eigen::VectorXd::Zero(n);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, n);
+  bool braked = false;
   std::vector<Eigen::Vector3d> f_true_i(m.sensor_links.size());
   int ticks_done = 0;
 
@@ -301,26 +310,53 @@ SimulationResult Simulation::Run() {
     const TrajectorySample nominal = m.trajectory->Evaluate(t);
     k.sn = nominal.position;
     // react
-    if (m.shaper) {
-      k.sd = m.shaper->Step(t, k.sn, k.f_meas);
-      k.detected = m.shaper->state().latched;
+    const Eigen::VectorXd* q_ref = nullptr;
+    const Eigen::VectorXd* qd_ref = nullptr;
+    tau_extra.setZero();
+    if (m.reference) {
+      k.sd = m.reference->Step(t, k.sn, k.f_meas);
+      k.detected = m.reference->detected();
     } else {
-      k.sd = k.sn;
-      for (int a = 0; a < 3; ++a)
-        detected_none = detected_none || shaper::ContactGate(k.f_meas[a], s.strategy.shaper.fth) != 0.0;
-      k.detected = detected_none;
+      // float / reflex act through a controller mode, never by editing the controller.
+      m.detector->Update(t, k.f_meas);
+      k.detected = m.detector->detected();
+      const double since = k.detected ? t - m.detector->t_detect() : -1.0;
+      if (!k.detected) {
+        k.sd = k.sn;
+      } else if (s.strategy.type == "float" || since < s.strategy.reflex.push_time) {
+        m.controller->SetMode(ControlMode::kGravityCompensation);
+        if (s.strategy.type == "reflex") {
+          m.model->PointJacobian(q, m.controlled_link, m.profile.controlled_offset, J);
+          tau_extra.noalias() = s.strategy.reflex.gain * (J.transpose() * k.f_meas);
+        }
+        k.sd = k.s;  // no reference while floating: record where the point is
+        braked = false;
+      } else {
+        if (!braked) {  // reflex, after the push: brake to rest where the arm is now
+          m.controller->SetMode(ControlMode::kPosition);
+          q_hold = q;
+          braked = true;
+        }
+        k.sd = k.s;
+        q_ref = &q_hold;
+        qd_ref = &zeros;
+      }
     }
     // ik + control
-    m.ik->Step(k.sd, i == 0 ? nominal.velocity : Eigen::Vector3d((k.sd - sd_prev) / dt));
+    if (!q_ref) {
+      m.ik->Step(k.sd, i == 0 ? nominal.velocity : Eigen::Vector3d((k.sd - sd_prev) / dt));
+      q_ref = &m.ik->q_ref();
+      qd_ref = &m.ik->qd_ref();
+    }
     sd_prev = k.sd;
-    m.controller->Compute(q, qd, m.ik->q_ref(), m.ik->qd_ref());
+    m.controller->Compute(q, qd, *q_ref, *qd_ref, tau_extra);
     const Eigen::VectorXd& tau = m.controller->tau();
 
     // record (before the step: everything at time t)
     rec.ticks.push_back(k);
     for (int j = 0; j < n; ++j) {
       rec.q.push_back(q[j]);
-      rec.q_ref.push_back(m.ik->q_ref()[j]);
+      rec.q_ref.push_back((*q_ref)[j]);
       rec.tau.push_back(tau[j]);
     }
     if (pose_every > 0 && i % pose_every == 0) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "refshape/shaper/reference_shaper.h"
+#include "refshape/shaper/strategy_params.h"
 
 namespace refshape::sim {
 
@@ -89,9 +90,27 @@ struct SensorConfig {
   double dome_friction = 1.0;
 };
 
+// reflex [6]: on detection, gravity compensation plus tau = K_R J^T F (the robot is pushed away by the
+// amplified measured force) for push_time, then the position controller brakes it to rest at the
+// posture it has reached (q_ref = q at that instant).
+struct ReflexConfig {
+  double gain = 2.0;        // K_R [-]: the measured force amplified twice (a pronounced reflex)
+  double push_time = 0.10;  // [s]: about one arm time constant, then brake
+};
+
+// The reaction strategy. Every strategy uses the same contact gate |F_i| >= strategy.shaper.fth
+// (eq. 2): one threshold for a fair comparison (DESIGN.md).
 struct StrategyConfig {
-  std::string type = "shaper";  // shaper | none (issue 4 adds the baselines)
-  shaper::ShaperParams shaper;
+  std::string type = "shaper";  // shaper | none | stop | float | reflex | admittance | impedance | retract
+  shaper::ShaperParams shaper;  // shaper.fth is the detection threshold of every strategy
+  shaper::AdmittanceParams admittance;
+  shaper::ImpedanceParams impedance;
+  shaper::RetractParams retract;
+  ReflexConfig reflex;
+
+  bool torque_level() const { return type == "float" || type == "reflex"; }
+  // The reference-level parameters (type and threshold set), for shaper::MakeReferenceStrategy.
+  shaper::StrategyParams ReferenceParams() const;
 };
 
 struct ControllerScenarioConfig {
