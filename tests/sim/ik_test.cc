@@ -88,20 +88,35 @@ DifferentialIkConfig LwrIkConfig() {
 
 TEST(DifferentialIk, Tracks7DofLineAndKeepsThePosture) {
   const RobotModel model(MakeLwrLikeArm());
-  for (bool ff : {false, true}) {
-    const DifferentialIkConfig c = LwrIkConfig();
+  // Three cycles there and back, then 5 s at rest at the start point: the posture must come home.
+  auto run = [&](bool ff, double k_null, double* max_error) {
+    DifferentialIkConfig c = LwrIkConfig();
+    c.k_null = k_null;
     DifferentialIk ik(model, c);
     const Eigen::Vector3d start = model.PointPosition(c.q_home, 8, c.p_LP);
     const Eigen::Vector3d end = start + Eigen::Vector3d(0, -0.2, 0);
     const TrackResult r = Track(model, ik, start, end, 0.1, ff, /*cycles=*/3);
-    EXPECT_LT(r.max_error, 1e-5) << "feedforward " << ff;
     EXPECT_TRUE(r.within_limits);
-    // Three cycles there and back: the posture comes home (no null-space drift).
-    const double drift = (r.q_end - c.q_home).cwiseAbs().maxCoeff();
-    EXPECT_LT(drift, 1e-3);
-    std::printf("7-DoF line x3, %s feedforward: max error %.3g m, posture drift %.3g rad\n",
-                ff ? "velocity" : "path", r.max_error, drift);
+    *max_error = r.max_error;
+    for (int k = 0; k < 5000; ++k) ik.Step(start);
+    EXPECT_LT((model.PointPosition(ik.q_ref(), 8, c.p_LP) - start).norm(), 1e-9);
+    return (ik.q_ref() - c.q_home).cwiseAbs().maxCoeff();
+  };
+  for (bool ff : {false, true}) {
+    double max_error = 0.0;
+    const double drift = run(ff, 1.0, &max_error);
+    EXPECT_LT(max_error, 1e-5) << "feedforward " << ff;
+    EXPECT_LT(drift, 1e-5) << "feedforward " << ff;
+    std::printf("7-DoF line x3, %s feedforward: max error %.3g m, posture drift after rest %.3g rad\n",
+                ff ? "velocity" : "path", max_error, drift);
   }
+  // Without the pull, the self-motion is not restored (the pseudo-inverse alone drifts a little
+  // each cycle and nothing brings it back).
+  double max_error = 0.0;
+  const double drift_without = run(false, 0.0, &max_error);
+  std::printf("7-DoF line x3 without null-space pull: posture drift %.3g rad\n", drift_without);
+  EXPECT_LT(max_error, 1e-5);
+  EXPECT_GT(drift_without, 1e-6);
 }
 
 TEST(DifferentialIk, NullSpacePullRestoresAPerturbedPosture) {

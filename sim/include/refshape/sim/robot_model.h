@@ -25,10 +25,12 @@
 //   MassMatrix      H(q), tau = H(q) qdd + c(q, qd) + G(q); column j = RNE(q, qd = 0, qdd = e_j) with
 //                   zero gravity (KDL 1.5 has no tree inertia solver). O(n) RNE calls: setup use.
 //
-// Real-time contract: the *Into/output-argument calls below allocate nothing and throw nothing
-// (measured in tests/sim/model_alloc_test.cc: KDL's tree solvers look segments up in std::map by
-// name; segment names are kept short ("L<index>") so that KDL's by-value std::string argument stays
-// within the small-string buffer). They keep scratch space inside the model, so one RobotModel must
+// The root link is welded to the world at X_WB, so its own inertial never enters G or H.
+//
+// Real-time contract: LinkPose, PointPosition (fixed-size results) and the output-argument calls
+// below allocate nothing and throw nothing (measured in tests/sim/model_alloc_test.cc, which counts
+// every malloc: KDL's tree solvers look segments up in std::map by name, and the model names its
+// segments "L<index>" so that KDL's by-value std::string argument stays in the small-string buffer). They keep scratch space inside the model, so one RobotModel must
 // not be used from two threads at once (each run owns its own). The value-returning convenience
 // overloads (VectorXd / 3 x n results) allocate their result. Preconditions (q.size() ==
 // num_dofs(), 0 <= link_index < num_links()) are checked with assert only in per-tick calls.
