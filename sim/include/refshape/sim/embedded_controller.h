@@ -20,8 +20,9 @@
 // the same relative margin. This ignores coupling and contact, so it is a necessary screen, not a proof.
 //
 // Real-time contract: Compute() allocates nothing and throws nothing. A non-finite input (q, qd,
-// q_ref, qd_ref or tau_extra) gives status kNonFiniteInput and tau = 0; the tick loop must stop the
-// run with that reason (a real controller would brake). Construction validates and may throw.
+// tau_extra, and q_ref, qd_ref in kPosition mode; the reference is unused in kGravityCompensation)
+// or a wrong vector size gives status kNonFiniteInput and tau = 0; the tick loop must stop the run
+// with that reason (a real controller would brake). Construction validates and may throw.
 #pragma once
 
 #include <Eigen/Core>
