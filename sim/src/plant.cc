@@ -66,6 +66,27 @@ void CheckMaterial(const ContactMaterial& m, const std::string& who) {
                                 " is not allowed; allowed: finite >= 0");
 }
 
+// Bullet's default adds the two bodies' dampings. Two visco-elastic layers in series (a silicone dome
+// on wood, skin on the rigid dome) do not: the pair's deflection splits in proportion to the
+// compliances, x_A = k_B / (k_A + k_B) x, so the dissipated power c_A x_A'^2 + c_B x_B'^2 gives the
+// equivalent damping c_pair = c_A (k_B / (k_A + k_B))^2 + c_B (k_A / (k_A + k_B))^2. A rigid body
+// (k infinite) then contributes nothing and its partner's own damping applies; equal layers give c/2,
+// as two equal dampers in series.
+btScalar SeriesContactDamping(const btCollisionObject* a, const btCollisionObject* b) {
+  const bool ca = a->getCollisionFlags() & btCollisionObject::CF_HAS_CONTACT_STIFFNESS_DAMPING;
+  const bool cb = b->getCollisionFlags() & btCollisionObject::CF_HAS_CONTACT_STIFFNESS_DAMPING;
+  if (ca && !cb) return a->getContactDamping();
+  if (cb && !ca) return b->getContactDamping();
+  const btScalar ka = a->getContactStiffness(), kb = b->getContactStiffness();
+  const btScalar wa = kb / (ka + kb), wb = ka / (ka + kb);
+  return a->getContactDamping() * wa * wa + b->getContactDamping() * wb * wb;
+}
+
+void InstallSeriesDamping() {
+  static std::once_flag once;
+  std::call_once(once, [] { gCalculateCombinedContactDampingCallback = &SeriesContactDamping; });
+}
+
 void ApplyMaterial(btCollisionObject* o, const ContactMaterial& m) {
   o->setFriction(m.friction);
   o->setRollingFriction(0.0);
@@ -509,6 +530,7 @@ Plant::Plant(const RobotDescription& description, const Eigen::Isometry3d& X_WB,
     throw std::invalid_argument("Plant: the robot description has no links");
   if (!X_WB.matrix().allFinite()) throw std::invalid_argument("Plant: X_WB is not finite");
   SetBreakingThreshold(config.contact_breaking_threshold);
+  InstallSeriesDamping();
   impl_->config = config;
   impl_->description = description;
   impl_->Build(X_WB);

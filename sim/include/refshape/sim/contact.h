@@ -11,7 +11,9 @@ namespace refshape::sim {
 // Bullet turns the pair's values into an implicit spring-damper on each contact's normal row
 // (erp = dt k / (dt k + c), cfm = 1 / (dt k + c)): at rest F_n = k depth. For a PAIR of bodies
 //   k_pair  = 1 / (1/k_A + 1/k_B)      stiffness in series (an infinite k is rigid)
-//   c_pair  = c_A + c_B                damping adds
+//   c_pair  = c_A (k_B/(k_A+k_B))^2 + c_B (k_A/(k_A+k_B))^2   damping of two layers in series
+//             (plant.cc installs this in place of Bullet's default c_A + c_B; a rigid body adds
+//             nothing, its partner's damping applies)
 //   mu_pair = mu_A * mu_B              friction multiplies (Bullet's rule)
 // so give the robot's links friction 1 (the default) and the obstacle the pair's coefficient.
 // If neither body is compliant (both k infinite) the contact is Bullet's rigid ERP contact.
