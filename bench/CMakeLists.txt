@@ -6,6 +6,16 @@ add_custom_target(refshape_version
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/version.h
   COMMENT "Stamping the git revision")
 
+# The sweep engine (`refshape sweep`): expansion, child runs, resume, summary. See sweep/sweep_command.h.
+add_library(refshape_bench
+  sweep/sweep_spec.cc
+  sweep/run_summary.cc
+  sweep/child_process.cc
+  sweep/sweep_command.cc)
+add_library(refshape::bench ALIAS refshape_bench)
+target_include_directories(refshape_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})  # "sweep/sweep_command.h"
+target_link_libraries(refshape_bench PUBLIC refshape::sim PRIVATE refshape::warnings)
+
 add_executable(refshape cli/main.cc cli/commands.cc)
 target_include_directories(refshape PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_dependencies(refshape refshape_version)

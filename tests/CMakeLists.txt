@@ -39,3 +39,19 @@ endif()
 add_test(NAME replay_matches_independent_reference
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_reference_check.py
           $<TARGET_FILE:refshape> 40)
+
+# The sweep engine, against a fake `refshape run` (tests/bench/fake_runner.cc) so that it needs no
+# simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.
+add_executable(sweep_fake_runner bench/fake_runner.cc)
+target_link_libraries(sweep_fake_runner PRIVATE yaml-cpp refshape::warnings)
+set_target_properties(sweep_fake_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_executable(sweep_driver bench/sweep_driver.cc)
+target_link_libraries(sweep_driver PRIVATE refshape::bench refshape::warnings)
+set_target_properties(sweep_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+refshape_add_test(bench_sweep_tests
+  SOURCES bench/sweep_spec_test.cc bench/sweep_test.cc
+  LIBS refshape::bench)
+add_dependencies(bench_sweep_tests sweep_fake_runner sweep_driver)
+target_compile_definitions(bench_sweep_tests PRIVATE
+  SWEEP_FAKE_RUNNER="$<TARGET_FILE:sweep_fake_runner>"
+  SWEEP_DRIVER="$<TARGET_FILE:sweep_driver>")

@@ -1,0 +1,112 @@
+// A stand-in for `refshape run POINT.yaml --out DIR` in the sweep tests: it reads the point's
+// resolved scenario, writes a run folder the way the simulator does (assembled as .NAME.partial-PID,
+// manifest.json last, renamed into place) with metrics that are simple functions of the point:
+//   peak_force = k * v, peak_force_axis = [k, v, null], after_contact_displacement = v / k
+// (k = strategy.shaper.k, v = trajectory.contact_velocity), and misbehaves on purpose for some k:
+//   k = 13   diverges: writes its folder with status "diverged: fake divergence", exits 1
+//   k = 7    fails: prints "fake_runner: boom at k = 7" on stderr, exits 3, no folder
+//   k = 666  crashes: raises SIGSEGV
+//   k = 999  hangs (sleeps until killed)
+// Environment: FAKE_RUN_SLEEP_MS (sleep, default 0), FAKE_RUN_BUSY_MS (busy CPU loop, default 0),
+// FAKE_RUN_LOG (a file to which "start NAME" and "done NAME" lines are appended),
+// FAKE_RUN_IGNORE_TERM=1 (ignore SIGTERM, so only SIGKILL ends it).
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+long EnvMs(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::atol(v) : 0;
+}
+
+void Note(const std::string& line) {
+  const char* log = std::getenv("FAKE_RUN_LOG");
+  if (!log) return;
+  const int fd = ::open(log, O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) return;
+  const std::string text = line + "\n";
+  const ssize_t n = ::write(fd, text.data(), text.size());  // one write: atomic with O_APPEND
+  (void)n;
+  ::close(fd);
+}
+
+void Write(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 5 || std::string(argv[1]) != "run" || std::string(argv[3]) != "--out") {
+    std::fprintf(stderr, "fake_runner: usage: fake_runner run POINT.yaml --out DIR\n");
+    return 2;
+  }
+  if (const char* v = std::getenv("FAKE_RUN_IGNORE_TERM"); v && std::string(v) == "1")
+    ::signal(SIGTERM, SIG_IGN);
+  const fs::path point = argv[2], out = argv[4];
+  const std::string name = out.filename().string();
+  const YAML::Node s = YAML::LoadFile(point.string());
+  const YAML::Node kn = s["strategy"]["shaper"]["k"];
+  const double k = kn.IsSequence() ? kn[0].as<double>() : kn.as<double>();
+  const double v = s["trajectory"]["contact_velocity"].as<double>();
+  Note("start " + name);
+
+  const fs::path tmp = out.parent_path() / ("." + name + ".partial-" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  std::printf("fake_runner: k = %g, v = %g\n", k, v);
+  std::fflush(stdout);
+
+  if (const long ms = EnvMs("FAKE_RUN_BUSY_MS"); ms > 0) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+    volatile double x = 0.0;
+    while (std::chrono::steady_clock::now() < until)
+      for (int i = 0; i < 10000; ++i) x = x + 1e-9 * i;
+  }
+  if (const long ms = EnvMs("FAKE_RUN_SLEEP_MS"); ms > 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+
+  if (k == 7.0) {
+    std::fprintf(stderr, "fake_runner: boom at k = 7\n");
+    fs::remove_all(tmp);
+    return 3;
+  }
+  if (k == 666.0) {
+    std::fprintf(stderr, "fake_runner: about to crash\n");
+    std::fflush(stderr);
+    ::raise(SIGSEGV);
+  }
+  if (k == 999.0)
+    for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+
+  const bool diverged = k == 13.0;
+  char metrics[1024];
+  std::snprintf(metrics, sizeof metrics,
+                "{\n  \"status\": \"%s\",\n  \"strategy\": \"shaper\",\n  \"t_detect\": null,\n"
+                "  \"peak_force\": %.17g,\n  \"peak_force_axis\": [%.17g, %.17g, null],\n"
+                "  \"after_contact_displacement\": %.17g,\n  \"recontacts\": 0,\n"
+                "  \"iso15066\": {\"region\": \"lower_arm\", \"transient_limit\": 320, "
+                "\"peak_over_limit\": %.17g, \"pass\": %s}\n}\n",
+                diverged ? "diverged: fake divergence" : "ok", k * v, k, v, v / k, k * v / 320.0,
+                k * v < 320.0 ? "true" : "false");
+  Write(tmp / "metrics.json", metrics);
+  fs::copy_file(point, tmp / "scenario.resolved.yaml");
+  Write(tmp / "manifest.json", "{\"tool\": \"fake_runner\"}\n");
+  if (fs::exists(out)) fs::remove_all(out);
+  fs::rename(tmp, out);
+  Note("done " + name);
+  return diverged ? 1 : 0;
+}
