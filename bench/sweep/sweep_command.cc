@@ -264,6 +264,8 @@ class Sweep {
   std::vector<Running> running_;
   std::size_t skipped_ = 0, finished_now_ = 0, failed_now_ = 0;
   Clock::time_point t0_ = Clock::now();
+  std::size_t drawn_state_ = static_cast<std::size_t>(-1);
+  Clock::time_point drawn_at_{};
 };
 
 void Sweep::Prepare() {
@@ -402,6 +404,12 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
                          : -1.0;  // unknown until a run has finished
   char line[512];
   if (tty_) {
+    // Redrawn when something changed, or once a second for the clock.
+    const Clock::time_point now = Clock::now();
+    const std::size_t state = done * 1000003u + running_.size();
+    if (!finished && state == drawn_state_ && now - drawn_at_ < std::chrono::seconds(1)) return;
+    drawn_state_ = state;
+    drawn_at_ = now;
     std::snprintf(line, sizeof line, "\rsweep: %zu/%zu done, %zu failed or diverged, %zu running, %s elapsed, ETA %s\033[K",
                   done, state_.size(), CountNotOk(), running_.size(), Clock2(elapsed).c_str(),
                   left == 0 ? "0:00" : Clock2(eta).c_str());
@@ -446,8 +454,9 @@ int Sweep::Run() {
     for (std::size_t k = 0; k < running_.size();) {
       Running& r = running_[k];
       if (std::optional<ChildExit> e = r.child->Poll()) {
-        Finish(r, *e);
+        Running ended = std::move(r);
         running_.erase(running_.begin() + static_cast<std::ptrdiff_t>(k));
+        Finish(ended, *e);
         continue;
       }
       const Clock::time_point now = Clock::now();

@@ -1,5 +1,6 @@
 #include "sweep_spec.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -31,6 +32,13 @@ void CheckKeyPath(const std::string& key, const InputLocation& where, const std:
                      "a scenario key path such as strategy.shaper.k (letters, digits, '_', '.')");
 }
 
+// The shortest text that reads back as exactly `v` (0.1, not 0.10000000000000001).
+std::string ShortestText(double v) {
+  char buf[40];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 std::vector<std::string> ReadRange(YamlMap& r, const std::string& file) {
   const std::string scale = r.Choice("scale", "linear", {"linear", "log"});
   const bool log_scale = scale == "log";
@@ -47,7 +55,7 @@ std::vector<std::string> ReadRange(YamlMap& r, const std::string& file) {
                      "equals 'from'", "a different end value (use `values: [x]` for one value)");
   r.Finish();
   std::vector<std::string> out;
-  for (double v : RangeValues(from, to, count, log_scale)) out.push_back(sim::FormatNumber(v));
+  for (double v : RangeValues(from, to, count, log_scale)) out.push_back(ShortestText(v));
   return out;
 }
 

@@ -8,6 +8,7 @@
 //   range {from, to, count, scale}: count >= 2 values, both ends included exactly;
 //         linear: v_j = from + (to - from) j / (count - 1)
 //         log:    v_j = from (to / from)^(j / (count - 1)),  from, to > 0
+//         each written as the shortest decimal text that reads back as exactly v_j.
 #pragma once
 
 #include <cstddef>

@@ -139,10 +139,13 @@ TEST_F(SweepSpecTest, LinearAndLogRangesIncludeBothEndsExactly) {
                            "  - key: strategy.shaper.k\n"
                            "    range: {from: 5, to: 80, count: 5, scale: log}\n");
   ASSERT_EQ(s.axes[0].values.size(), 3u);
-  EXPECT_EQ(s.axes[0].values[0], "0.10000000000000001");  // %.17g, round-trip exact
-  EXPECT_EQ(s.axes[0].values[2], "0.29999999999999999");
-  EXPECT_NEAR(std::stod(s.axes[1].values[1]), 10.0, 1e-13);
-  EXPECT_NEAR(std::stod(s.axes[1].values[3]), 40.0, 1e-13);
+  // The shortest text that reads back exactly.
+  EXPECT_EQ(s.axes[0].values, (std::vector<std::string>{"0.1", "0.2", "0.3"}));
+  ASSERT_EQ(s.axes[1].values.size(), 5u);
+  for (std::size_t j = 0; j < 5; ++j) {
+    EXPECT_NEAR(std::stod(s.axes[1].values[j]), 5.0 * std::pow(2.0, static_cast<double>(j)), 1e-13);
+    EXPECT_EQ(std::stod(s.axes[1].values[j]), RangeValues(5.0, 80.0, 5, true)[j]);  // exact
+  }
   EXPECT_EQ(s.axes[1].values[4], "80");
   EXPECT_EQ(ExpandPoints(s).size(), 15u);
 }
