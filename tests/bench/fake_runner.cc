@@ -7,7 +7,8 @@
 //   k = 7    fails: prints "fake_runner: boom at k = 7" on stderr, exits 3, no folder
 //   k = 666  crashes: raises SIGSEGV
 //   k = 999  hangs (sleeps until killed)
-// Environment: FAKE_RUN_SLEEP_MS (sleep, default 0), FAKE_RUN_BUSY_MS (busy CPU loop, default 0),
+// Environment: FAKE_RUN_SLEEP_MS (sleep, default 0), FAKE_RUN_WORK (millions of iterations of a
+// CPU-bound loop, default 0; about 1 ns each here),
 // FAKE_RUN_LOG (a file to which "start NAME" and "done NAME" lines are appended),
 // FAKE_RUN_IGNORE_TERM=1 (ignore SIGTERM, so only SIGKILL ends it).
 #include <fcntl.h>
@@ -70,11 +71,11 @@ int main(int argc, char** argv) {
   std::printf("fake_runner: k = %g, v = %g\n", k, v);
   std::fflush(stdout);
 
-  if (const long ms = EnvMs("FAKE_RUN_BUSY_MS"); ms > 0) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
-    volatile double x = 0.0;
-    while (std::chrono::steady_clock::now() < until)
-      for (int i = 0; i < 10000; ++i) x = x + 1e-9 * i;
+  // A fixed amount of CPU work (not a fixed time), so that contention for the cores shows.
+  if (const long millions = EnvMs("FAKE_RUN_WORK"); millions > 0) {
+    double x = k;  // known only at run time: the compiler cannot fold the chain
+    for (long i = 0; i < millions * 1000000L; ++i) x = x * 0.999999999 + 1e-9;  // dependent
+    std::printf("fake_runner: work done (%.6f)\n", x);
   }
   if (const long ms = EnvMs("FAKE_RUN_SLEEP_MS"); ms > 0)
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));

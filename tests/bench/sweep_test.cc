@@ -90,14 +90,14 @@ bool HasPartials(const fs::path& runs) {
 // Sets the fake runner's environment for one test and restores it after.
 class FakeEnv {
  public:
-  FakeEnv(const fs::path& log, int sleep_ms, int busy_ms = 0, bool ignore_term = false) {
+  FakeEnv(const fs::path& log, int sleep_ms, int work = 0, bool ignore_term = false) {
     ::setenv("FAKE_RUN_LOG", log.c_str(), 1);
     ::setenv("FAKE_RUN_SLEEP_MS", std::to_string(sleep_ms).c_str(), 1);
-    ::setenv("FAKE_RUN_BUSY_MS", std::to_string(busy_ms).c_str(), 1);
+    ::setenv("FAKE_RUN_WORK", std::to_string(work).c_str(), 1);
     ::setenv("FAKE_RUN_IGNORE_TERM", ignore_term ? "1" : "0", 1);
   }
   ~FakeEnv() {
-    for (const char* v : {"FAKE_RUN_LOG", "FAKE_RUN_SLEEP_MS", "FAKE_RUN_BUSY_MS", "FAKE_RUN_IGNORE_TERM"})
+    for (const char* v : {"FAKE_RUN_LOG", "FAKE_RUN_SLEEP_MS", "FAKE_RUN_WORK", "FAKE_RUN_IGNORE_TERM"})
       ::unsetenv(v);
   }
 };
