@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
   if (k == 666.0) {
     std::fprintf(stderr, "fake_runner: about to crash\n");
     std::fflush(stderr);
+    ::signal(SIGSEGV, SIG_DFL);  // a real death by signal, even under a sanitizer's handler
     ::raise(SIGSEGV);
   }
   if (k == 999.0)

@@ -180,7 +180,7 @@ TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
   const double k[] = {5, 5, 10, 10, 20, 20}, v[] = {0.1, 0.3, 0.1, 0.3, 0.1, 0.3};
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
-    char name[8];
+    char name[24];
     std::snprintf(name, sizeof name, "%04zu", i);
     EXPECT_EQ(r.at("index"), std::to_string(i));
     EXPECT_EQ(r.at("run"), std::string("runs/") + name);
