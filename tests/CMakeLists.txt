@@ -49,7 +49,7 @@ add_executable(sweep_driver bench/sweep_driver.cc)
 target_link_libraries(sweep_driver PRIVATE refshape::bench refshape::warnings)
 set_target_properties(sweep_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 refshape_add_test(bench_sweep_tests
-  SOURCES bench/sweep_spec_test.cc bench/sweep_test.cc
+  SOURCES bench/sweep_spec_test.cc bench/run_summary_test.cc bench/sweep_test.cc
   LIBS refshape::bench)
 add_dependencies(bench_sweep_tests sweep_fake_runner sweep_driver)
 target_compile_definitions(bench_sweep_tests PRIVATE

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -16,22 +17,8 @@ extern char** environ;
 namespace refshape::bench {
 
 std::string SignalName(int signal) {
-  switch (signal) {
-    case SIGSEGV: return "SIGSEGV";
-    case SIGABRT: return "SIGABRT";
-    case SIGBUS: return "SIGBUS";
-    case SIGFPE: return "SIGFPE";
-    case SIGILL: return "SIGILL";
-    case SIGKILL: return "SIGKILL";
-    case SIGTERM: return "SIGTERM";
-    case SIGINT: return "SIGINT";
-    case SIGHUP: return "SIGHUP";
-    case SIGPIPE: return "SIGPIPE";
-    case SIGQUIT: return "SIGQUIT";
-    case SIGTRAP: return "SIGTRAP";
-    case SIGXCPU: return "SIGXCPU";
-    default: return "signal " + std::to_string(signal);
-  }
+  const char* abbrev = ::sigabbrev_np(signal);  // "SEGV" (glibc >= 2.32)
+  return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(signal);
 }
 
 std::string ChildExit::Describe() const {
@@ -42,7 +29,8 @@ std::string ChildExit::Describe() const {
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::filesystem::path& log) {
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(log.string() + ": cannot be written (" + std::strerror(errno) + ")");
+  if (fd < 0)
+    throw std::runtime_error(log.string() + ": cannot be written (" + std::strerror(errno) + ")");
   posix_spawn_file_actions_t actions;
   posix_spawnattr_t attr;
   posix_spawn_file_actions_init(&actions);
@@ -58,7 +46,8 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::file
   posix_spawnattr_setpgroup(&attr, 0);
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &all);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
 
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -114,16 +103,10 @@ std::string LastLine(const std::filesystem::path& file) {
   std::string tail(static_cast<std::size_t>(size - start), '\0');
   in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
   std::size_t end = tail.size();
-  while (end > 0) {
-    while (end > 0 && (tail[end - 1] == '\n' || tail[end - 1] == '\r' || tail[end - 1] == ' ')) --end;
-    if (end == 0) break;
-    const std::size_t begin = tail.rfind('\n', end - 1);
-    const std::size_t b = begin == std::string::npos ? 0 : begin + 1;
-    std::string line = tail.substr(b, end - b);
-    if (!line.empty()) return line;
-    end = b;
-  }
-  return {};
+  while (end > 0 && std::isspace(static_cast<unsigned char>(tail[end - 1]))) --end;
+  const std::size_t newline = end > 0 ? tail.rfind('\n', end - 1) : std::string::npos;
+  const std::size_t begin = newline == std::string::npos ? 0 : newline + 1;
+  return tail.substr(begin, end - begin);
 }
 
 }  // namespace refshape::bench

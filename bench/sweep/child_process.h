@@ -1,6 +1,7 @@
 // ChildProcess: one child started with posix_spawn in its own process group (so a terminal's Ctrl-C
 // reaches only the sweep, and terminating a run also reaches anything the run started), with stdout
-// and stderr appended to a log file. The caller polls it; nothing here blocks or throws after Spawn.
+// and stderr appended to a log file. The caller polls it; nothing here blocks or throws after
+// Spawn.
 #pragma once
 
 #include <sys/types.h>

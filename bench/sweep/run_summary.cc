@@ -76,7 +76,8 @@ FlatMetrics ReadFlatMetrics(const std::filesystem::path& file) {
   return out;
 }
 
-std::string SummaryCsv(const std::vector<std::string>& axis_keys, const std::vector<SummaryRow>& rows) {
+std::string SummaryCsv(const std::vector<std::string>& axis_keys,
+                       const std::vector<SummaryRow>& rows) {
   std::vector<std::string> columns;
   std::map<std::string, std::size_t> column_of;
   for (const SummaryRow& r : rows)

@@ -22,17 +22,19 @@ struct FlatMetrics {
   std::vector<std::pair<std::string, std::string>> values;
 };
 
-// Reads and flattens a metrics.json; throws std::runtime_error naming the file if it cannot be read.
+// Reads and flattens a metrics.json; throws std::runtime_error naming the file if it cannot be
+// read.
 FlatMetrics ReadFlatMetrics(const std::filesystem::path& metrics_json);
 
 struct SummaryRow {
-  std::string run;                  // run folder, relative to the sweep folder ("runs/0003")
-  std::string status;               // ok | diverged: ... | failed: ... | pending
+  std::string run;     // run folder, relative to the sweep folder ("runs/0003")
+  std::string status;  // ok | diverged: ... | failed: ... | pending
   std::vector<std::string> axis_values;
-  FlatMetrics metrics;              // empty when the run has no results
+  FlatMetrics metrics;  // empty when the run has no results
 };
 
 // The CSV text (RFC 4180 quoting where a cell needs it, "\n" line ends).
-std::string SummaryCsv(const std::vector<std::string>& axis_keys, const std::vector<SummaryRow>& rows);
+std::string SummaryCsv(const std::vector<std::string>& axis_keys,
+                       const std::vector<SummaryRow>& rows);
 
 }  // namespace refshape::bench

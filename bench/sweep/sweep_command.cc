@@ -37,7 +37,8 @@ namespace {
 constexpr const char* kFormat = "refshape-sweep-1";
 constexpr auto kPollPeriod = std::chrono::milliseconds(10);
 
-// ---- signals -------------------------------------------------------------------------------------
+// ---- signals
+// -------------------------------------------------------------------------------------
 
 volatile sig_atomic_t g_stop_signals = 0;  // SIGINT/SIGTERM received while the sweep runs
 volatile sig_atomic_t g_last_signal = 0;
@@ -75,7 +76,8 @@ bool StopRequested() { return g_stop_signals > 0; }
 
 void SleepPoll() { std::this_thread::sleep_for(kPollPeriod); }
 
-// ---- the folder lock -----------------------------------------------------------------------------
+// ---- the folder lock
+// -----------------------------------------------------------------------------
 
 // DIR/.sweep.lock, flock()ed. The descriptor is deliberately inherited by the runs: if the sweep is
 // SIGKILLed, the lock stays held until its last orphaned run ends, so a restart can wait for them.
@@ -84,7 +86,8 @@ class FolderLock {
   explicit FolderLock(const fs::path& dir) : path_(dir / ".sweep.lock") {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT, 0644);  // no O_CLOEXEC, see above
     if (fd_ < 0)
-      throw InputError({dir.string(), 0}, std::string("cannot be written (") + std::strerror(errno) +
+      throw InputError({dir.string(), 0}, std::string("cannot be written (") +
+                                              std::strerror(errno) +
                                               "); allowed: a folder in a writable location");
   }
   ~FolderLock() {
@@ -114,7 +117,8 @@ class FolderLock {
   int fd_ = -1;
 };
 
-// ---- formatting ----------------------------------------------------------------------------------
+// ---- formatting
+// ----------------------------------------------------------------------------------
 
 std::string Clock2(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
@@ -134,7 +138,8 @@ std::string Padded(std::size_t i, int width) {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-// ---- sweep.resolved.yaml -------------------------------------------------------------------------
+// ---- sweep.resolved.yaml
+// -------------------------------------------------------------------------
 
 std::string SweepResolvedYaml(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   YAML::Emitter e;
@@ -154,23 +159,27 @@ std::string SweepResolvedYaml(const SweepSpec& spec, const std::vector<SweepPoin
     e << YAML::EndSeq << YAML::EndMap;
   }
   e << YAML::EndSeq << YAML::EndMap;
-  return std::string("# refshape sweep, expanded: point index -> the overrides of its run (key=value).\n"
-                     "# A sweep started on this folder again must expand to exactly these points.\n") +
+  return std::string(
+             "# refshape sweep, expanded: point index -> the overrides of its run (key=value).\n"
+             "# A sweep started on this folder again must expand to exactly these points.\n") +
          e.c_str() + "\n";
 }
 
 // Throws if the folder holds a different sweep.
-void CheckSameSweep(const fs::path& file, const std::vector<SweepPoint>& points, const fs::path& dir) {
+void CheckSameSweep(const fs::path& file, const std::vector<SweepPoint>& points,
+                    const fs::path& dir) {
   const std::string allowed =
       "allowed: the same sweep to resume it, or another --out folder for a different sweep";
   YAML::Node old;
   try {
     old = YAML::LoadFile(file.string());
   } catch (const YAML::Exception& e) {
-    throw InputError({file.string(), 0}, "is not a readable sweep record (" + e.msg + "); " + allowed);
+    throw InputError({file.string(), 0},
+                     "is not a readable sweep record (" + e.msg + "); " + allowed);
   }
   const YAML::Node pts = old["points"];
-  if (!old.IsMap() || !old["format"] || old["format"].as<std::string>("") != kFormat || !pts.IsSequence())
+  if (!old.IsMap() || !old["format"] || old["format"].as<std::string>("") != kFormat ||
+      !pts.IsSequence())
     throw InputError({file.string(), 0}, "is not a refshape sweep record; " + allowed);
   const std::string what = dir.string() + " holds a different sweep: ";
   if (pts.size() != points.size())
@@ -206,7 +215,8 @@ void RemovePartials(const fs::path& runs, const std::string& name) {
     if (it->path().filename().string().rfind(prefix, 0) == 0) fs::remove_all(it->path(), ec);
 }
 
-// ---- the engine ----------------------------------------------------------------------------------
+// ---- the engine
+// ----------------------------------------------------------------------------------
 
 struct PointState {
   std::string name;  // NNNN
@@ -235,7 +245,8 @@ class Sweep {
         tty_(::isatty(STDERR_FILENO) == 1) {
     for (const SweepAxis& a : spec_.axes) axis_keys_.push_back(a.key);
     timeout_ = options_.run_timeout >= 0 ? options_.run_timeout : spec_.run_timeout;
-    jobs_ = options_.jobs > 0 ? options_.jobs : static_cast<int>(std::thread::hardware_concurrency());
+    jobs_ =
+        options_.jobs > 0 ? options_.jobs : static_cast<int>(std::thread::hardware_concurrency());
     if (jobs_ < 1) jobs_ = 1;
   }
 
@@ -287,10 +298,12 @@ void Sweep::Prepare() {
     const bool done = fs::exists(run / "manifest.json", ec);
     const std::string old_point = ReadText(point_file);
     if (done && !old_point.empty() && old_point != resolved_[i])
-      throw InputError({point_file.string(), 0},
-                       "run " + s.name + " was made from a different scenario than this sweep now "
-                       "resolves to (was the base scenario edited?); allowed: the same sweep to "
-                       "resume it, or another --out folder");
+      throw InputError(
+          {point_file.string(), 0},
+          "run " + s.name +
+              " was made from a different scenario than this sweep now "
+              "resolves to (was the base scenario edited?); allowed: the same sweep to "
+              "resume it, or another --out folder");
     if (old_point != resolved_[i]) sim::WriteFileAtomically(point_file, resolved_[i]);
     if (done) {
       s.complete = true;
@@ -312,8 +325,8 @@ void Sweep::Prepare() {
 void Sweep::Launch(std::size_t i) {
   PointState& s = state_[i];
   const fs::path run = dir_ / "runs" / s.name;
-  const std::vector<std::string> argv = {exe_, "run", (dir_ / "points" / (s.name + ".yaml")).string(),
-                                         "--out", run.string()};
+  const std::vector<std::string> argv = {
+      exe_, "run", (dir_ / "points" / (s.name + ".yaml")).string(), "--out", run.string()};
   Running r;
   r.point = i;
   r.started = Clock::now();
@@ -359,7 +372,8 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
   } else {
     char limit[32];
     std::snprintf(limit, sizeof limit, "%g", timeout_);
-    std::string reason = r.timed_out ? std::string("timeout after ") + limit + " s" : exit.Describe();
+    std::string reason =
+        r.timed_out ? std::string("timeout after ") + limit + " s" : exit.Describe();
     if (!exit.signaled && exit.code == 0) reason += " without writing its run folder";
     const std::string last = LastLine(log);
     s.row.status = "failed: " + reason + (last.empty() ? "" : ": " + last);
@@ -410,12 +424,15 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
     if (!finished && state == drawn_state_ && now - drawn_at_ < std::chrono::seconds(1)) return;
     drawn_state_ = state;
     drawn_at_ = now;
-    std::snprintf(line, sizeof line, "\rsweep: %zu/%zu done, %zu failed or diverged, %zu running, %s elapsed, ETA %s\033[K",
-                  done, state_.size(), CountNotOk(), running_.size(), Clock2(elapsed).c_str(),
-                  left == 0 ? "0:00" : Clock2(eta).c_str());
+    std::snprintf(
+        line, sizeof line,
+        "\rsweep: %zu/%zu done, %zu failed or diverged, %zu running, %s elapsed, ETA %s\033[K",
+        done, state_.size(), CountNotOk(), running_.size(), Clock2(elapsed).c_str(),
+        left == 0 ? "0:00" : Clock2(eta).c_str());
     std::fputs(line, stderr);
   } else if (finished) {
-    std::snprintf(line, sizeof line, "sweep: [%zu/%zu] run %s %s (%.1f s), %zu failed or diverged, ETA %s\n", done,
+    std::snprintf(line, sizeof line,
+                  "sweep: [%zu/%zu] run %s %s (%.1f s), %zu failed or diverged, ETA %s\n", done,
                   state_.size(), finished->name.c_str(), finished->row.status.c_str(), run_seconds,
                   CountNotOk(), left == 0 ? "0:00" : Clock2(eta).c_str());
     std::fputs(line, stderr);
@@ -475,10 +492,14 @@ int Sweep::Run() {
 
   std::size_t ok = 0, diverged = 0, failed = 0, pending = 0;
   for (const PointState& s : state_) {
-    if (!s.complete) ++pending;
-    else if (s.row.status == "ok") ++ok;
-    else if (s.row.status.rfind("diverged", 0) == 0) ++diverged;
-    else ++failed;
+    if (!s.complete)
+      ++pending;
+    else if (s.row.status == "ok")
+      ++ok;
+    else if (s.row.status.rfind("diverged", 0) == 0)
+      ++diverged;
+    else
+      ++failed;
   }
   std::fprintf(stderr,
                "refshape sweep: %zu ok, %zu diverged, %zu failed, %zu not run, in %s -> %s\n", ok,
@@ -528,7 +549,8 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   if (!lock.TryLock()) {
     const long holder = lock.Holder();
     if (holder > 0 && ::kill(static_cast<pid_t>(holder), 0) == 0)
-      throw InputError({dir.string(), 0}, "is in use by another sweep (pid " + std::to_string(holder) +
+      throw InputError({dir.string(), 0}, "is in use by another sweep (pid " +
+                                              std::to_string(holder) +
                                               "); allowed: wait for it, or another --out folder");
     // The sweep that held it is gone but some of its runs still are: let them finish (their
     // results are kept), rather than compute those points twice.

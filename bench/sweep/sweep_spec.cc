@@ -110,7 +110,8 @@ SweepSpec LoadSweepSpec(const fs::path& file) {
         const InputLocation where{name, NodeLine(it->first)};
         CheckKeyPath(key, where, "key 'set'");
         if (!keys.insert(key).second)
-          throw InputError(where, "key 'set." + key + "' is given twice; allowed: each key path once");
+          throw InputError(where,
+                           "key 'set." + key + "' is given twice; allowed: each key path once");
         if (!it->second.IsDefined() || it->second.IsNull())
           throw InputError(where, "key 'set." + key + "'", "", "is empty", "a YAML value");
         s.set.push_back({key, NodeText(it->second)});
@@ -147,8 +148,8 @@ SweepSpec LoadSweepSpec(const fs::path& file) {
                          "is not a non-empty list", "a list of YAML values, e.g. [5, 10, 20]");
       for (const YAML::Node& v : values) {
         if (!v.IsDefined() || v.IsNull())
-          throw InputError({name, NodeLine(v)}, "key '" + path + ".values'", "", "holds an empty value",
-                           "YAML values (numbers, names, lists)");
+          throw InputError({name, NodeLine(v)}, "key '" + path + ".values'", "",
+                           "holds an empty value", "YAML values (numbers, names, lists)");
         axis.values.push_back(NodeText(v));
       }
     } else {
@@ -187,8 +188,8 @@ std::vector<SweepPoint> ExpandPoints(const SweepSpec& spec, bool allow_over_limi
   const std::size_t n = CountPoints(spec);
   if (n > spec.runs_limit && !allow_over_limit)
     throw InputError({spec.file.string(), 0},
-                     "the sweep has " + std::to_string(n) + " runs, more than runs_limit = " +
-                         std::to_string(spec.runs_limit) +
+                     "the sweep has " + std::to_string(n) +
+                         " runs, more than runs_limit = " + std::to_string(spec.runs_limit) +
                          "; allowed: raise runs_limit in the sweep file, or confirm with --yes");
   std::vector<SweepPoint> points(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -213,7 +214,8 @@ std::vector<SweepPoint> ExpandPoints(const SweepSpec& spec, bool allow_over_limi
   return points;
 }
 
-std::vector<std::string> ResolvePoints(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
+std::vector<std::string> ResolvePoints(const SweepSpec& spec,
+                                       const std::vector<SweepPoint>& points) {
   std::vector<std::string> out;
   out.reserve(points.size());
   for (const SweepPoint& p : points) {
@@ -228,7 +230,8 @@ std::vector<std::string> ResolvePoints(const SweepSpec& spec, const std::vector<
       int line = 0;
       for (std::size_t a = 0; a < spec.axes.size(); ++a) {
         if (origin == "--set " + spec.axes[a].key) {
-          culprit = "axis '" + spec.axes[a].key + "' value '" + spec.axes[a].values[p.value_index[a]] + "'";
+          culprit = "axis '" + spec.axes[a].key + "' value '" +
+                    spec.axes[a].values[p.value_index[a]] + "'";
           line = spec.axes[a].line;
         }
       }
@@ -240,8 +243,8 @@ std::vector<std::string> ResolvePoints(const SweepSpec& spec, const std::vector<
         point += (a ? ", " : "") + spec.axes[a].key + "=" + spec.axes[a].values[p.value_index[a]];
       throw InputError({spec.file.string(), line},
                        (culprit.empty() ? std::string() : culprit + ": ") + "point " +
-                           std::to_string(p.index) + " (" + point + ") is not a valid scenario: " +
-                           detail);
+                           std::to_string(p.index) + " (" + point +
+                           ") is not a valid scenario: " + detail);
     }
   }
   return out;

@@ -1,6 +1,7 @@
 // SweepSpec: a sweep file (scenarios/README.md "Sweeps"), read strictly, and its expansion into
-// points. A point is the base scenario plus an ordered list of overrides (the sweep's `set`, then one
-// value per axis), each a key path and a YAML flow value, exactly as `refshape run --set` takes them.
+// points. A point is the base scenario plus an ordered list of overrides (the sweep's `set`, then
+// one value per axis), each a key path and a YAML flow value, exactly as `refshape run --set` takes
+// them.
 //
 //   grid: the cartesian product of the axes, the FIRST axis varying slowest (row-major order);
 //         N = prod_a n_a points, point i has axis a at value index (i / prod_{b>a} n_b) mod n_a.
@@ -29,13 +30,13 @@ struct SweepAxis {
 enum class SweepMode { kGrid, kZip };
 
 struct SweepSpec {
-  std::filesystem::path file;       // the sweep file as given
-  std::filesystem::path base;       // the base scenario (resolved relative to the sweep file)
+  std::filesystem::path file;  // the sweep file as given
+  std::filesystem::path base;  // the base scenario (resolved relative to the sweep file)
   SweepMode mode = SweepMode::kGrid;
-  std::vector<sim::Override> set;   // applied to every run, before the axes
-  std::vector<SweepAxis> axes;      // at least one
-  std::size_t runs_limit = 10000;   // more points than this is an error unless confirmed
-  double run_timeout = 0.0;         // per-run wall-clock limit [s]; 0 = none
+  std::vector<sim::Override> set;  // applied to every run, before the axes
+  std::vector<SweepAxis> axes;     // at least one
+  std::size_t runs_limit = 10000;  // more points than this is an error unless confirmed
+  double run_timeout = 0.0;        // per-run wall-clock limit [s]; 0 = none
 };
 
 struct SweepPoint {
@@ -60,6 +61,7 @@ std::vector<double> RangeValues(double from, double to, int count, bool log_scal
 // Loads the base scenario with every point's overrides, so that a bad value fails before any run
 // starts; returns the resolved scenario text of each point. A bad point is an InputError naming the
 // sweep file, the axis line, the key, the value and the point, followed by the scenario's message.
-std::vector<std::string> ResolvePoints(const SweepSpec& spec, const std::vector<SweepPoint>& points);
+std::vector<std::string> ResolvePoints(const SweepSpec& spec,
+                                       const std::vector<SweepPoint>& points);
 
 }  // namespace refshape::bench

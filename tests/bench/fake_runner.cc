@@ -1,6 +1,7 @@
 // A stand-in for `refshape run POINT.yaml --out DIR` in the sweep tests: it reads the point's
-// resolved scenario, writes a run folder the way the simulator does (assembled as .NAME.partial-PID,
-// manifest.json last, renamed into place) with metrics that are simple functions of the point:
+// resolved scenario, writes a run folder the way the simulator does (assembled as
+// .NAME.partial-PID, manifest.json last, renamed into place) with metrics that are simple functions
+// of the point:
 //   peak_force = k * v, peak_force_axis = [k, v, null], after_contact_displacement = v / k
 // (k = strategy.shaper.k, v = trajectory.contact_velocity), and misbehaves on purpose for some k:
 //   k = 13   diverges: writes its folder with status "diverged: fake divergence", exits 1

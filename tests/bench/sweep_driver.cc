@@ -1,4 +1,5 @@
-// The sweep engine as a program of its own, for the tests that must signal or SIGKILL a whole sweep:
+// The sweep engine as a program of its own, for the tests that must signal or SIGKILL a whole
+// sweep:
 //   sweep_driver SWEEP.yaml OUT_DIR JOBS RUNNER [GRACE_S]
 // Exit codes as RunSweepCommand (2 for bad input, with the one-line message on stderr).
 #include <cstdio>

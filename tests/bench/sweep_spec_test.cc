@@ -96,14 +96,15 @@ TEST_F(SweepSpecTest, ThreeAxisGridOrderIsRowMajor) {
 
 TEST_F(SweepSpecTest, ZipPairsTheAxesValueByValue) {
   const fs::path& dir = dir_;
-  const SweepSpec s = Load(dir,
-                           "base: base.yaml\n"
-                           "mode: zip\n"
-                           "axes:\n"
-                           "  - {key: strategy.shaper.k, values: [5, 10, 20]}\n"
-                           "  - {key: strategy.type, values: [shaper, none, shaper]}\n"
-                           "  - {key: trajectory.end, values: [[-0.852, -0.1, 0.501], [-0.852, -0.2, 0.501], "
-                           "[-0.852, -0.15, 0.501]]}\n");
+  const SweepSpec s =
+      Load(dir,
+           "base: base.yaml\n"
+           "mode: zip\n"
+           "axes:\n"
+           "  - {key: strategy.shaper.k, values: [5, 10, 20]}\n"
+           "  - {key: strategy.type, values: [shaper, none, shaper]}\n"
+           "  - {key: trajectory.end, values: [[-0.852, -0.1, 0.501], [-0.852, -0.2, 0.501], "
+           "[-0.852, -0.15, 0.501]]}\n");
   const std::vector<SweepPoint> p = ExpandPoints(s);
   ASSERT_EQ(p.size(), 3u);
   EXPECT_EQ(p[1].overrides[0].value, "10");
@@ -157,19 +158,22 @@ TEST_F(SweepSpecTest, BadRangesAreRejectedWithTheirKey) {
                 .find("s.yaml:4: key 'axes[0].range.from': value '0' is out of range; allowed: a "
                       "finite number > 0"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 10, count: 1}\n").find("'axes[0].range.count': value '1'"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(dir, head + "{from: 1, to: 10, count: 1}\n").find("'axes[0].range.count': value '1'"),
+      std::string::npos);
   EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 10}\n").find("'axes[0].range.count' is missing"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 1, count: 3}\n").find("equals 'from'"), std::string::npos);
+  EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 1, count: 3}\n").find("equals 'from'"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 2, count: 3, scale: cubic}\n")
                 .find("'axes[0].range.scale': value 'cubic'"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 2, count: 3, step: 1}\n")
                 .find("'axes[0].range.step' is not a known key"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: seed, values: [1], range: {from: 1, to: 2, "
-                         "count: 2}}\n")
+  EXPECT_NE(ErrorOf(dir,
+                    "base: base.yaml\naxes:\n  - {key: seed, values: [1], range: {from: 1, to: 2, "
+                    "count: 2}}\n")
                 .find("exactly one of 'values' and 'range'"),
             std::string::npos);
 }
@@ -180,17 +184,20 @@ TEST_F(SweepSpecTest, ZipLengthMismatchIsAnError) {
                                 "base: base.yaml\nmode: zip\naxes:\n"
                                 "  - {key: strategy.shaper.k, values: [5, 10, 20]}\n"
                                 "  - {key: strategy.shaper.ko, values: [30, 40]}\n");
-  EXPECT_NE(e.find("s.yaml:5: axis 'strategy.shaper.ko' has 2 values but axis 'strategy.shaper.k' has 3"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find("s.yaml:5: axis 'strategy.shaper.ko' has 2 values but axis 'strategy.shaper.k' has 3"),
+      std::string::npos)
       << e;
 }
 
 TEST_F(SweepSpecTest, BadPointsAreCaughtAtValidationNamingAxisAndValue) {
   const fs::path& dir = dir_;
   // An unknown key path.
-  std::string e = ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: seed, values: [1]}\n"
-                               "  - {key: strategy.shaper.kk, values: [5, 10]}\n");
-  EXPECT_NE(e.find("s.yaml:4: axis 'strategy.shaper.kk' value '5': point 0"), std::string::npos) << e;
+  std::string e = ErrorOf(dir,
+                          "base: base.yaml\naxes:\n  - {key: seed, values: [1]}\n"
+                          "  - {key: strategy.shaper.kk, values: [5, 10]}\n");
+  EXPECT_NE(e.find("s.yaml:4: axis 'strategy.shaper.kk' value '5': point 0"), std::string::npos)
+      << e;
   EXPECT_NE(e.find("'strategy.shaper.kk' is not a known key"), std::string::npos) << e;
   // A value out of range in the third point only.
   e = ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: strategy.shaper.k, values: [5, 10, -1]}\n");
@@ -199,10 +206,12 @@ TEST_F(SweepSpecTest, BadPointsAreCaughtAtValidationNamingAxisAndValue) {
       << e;
   EXPECT_NE(e.find("is out of range"), std::string::npos) << e;
   // A strategy name that does not exist.
-  e = ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: strategy.type, values: [shaper, teleport]}\n");
+  e = ErrorOf(dir,
+              "base: base.yaml\naxes:\n  - {key: strategy.type, values: [shaper, teleport]}\n");
   EXPECT_NE(e.find("axis 'strategy.type' value 'teleport': point 1"), std::string::npos) << e;
   // A bad `set` entry.
-  e = ErrorOf(dir, "base: base.yaml\nset: {record.pose_rate: -3}\naxes:\n  - {key: seed, values: [1]}\n");
+  e = ErrorOf(
+      dir, "base: base.yaml\nset: {record.pose_rate: -3}\naxes:\n  - {key: seed, values: [1]}\n");
   EXPECT_NE(e.find("set 'record.pose_rate' value '-3'"), std::string::npos) << e;
 }
 
@@ -211,16 +220,22 @@ TEST_F(SweepSpecTest, FileLevelErrors) {
   EXPECT_NE(ErrorOf(dir, "base: nothere.yaml\naxes:\n  - {key: seed, values: [1]}\n")
                 .find("s.yaml:1: key 'base': value 'nothere.yaml' does not name an existing file"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxes: []\n").find("is not a non-empty list"), std::string::npos);
-  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxis:\n  - {key: seed, values: [1]}\n").find("key 'axes'"),
+  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxes: []\n").find("is not a non-empty list"),
             std::string::npos);
+  EXPECT_NE(
+      ErrorOf(dir, "base: base.yaml\naxis:\n  - {key: seed, values: [1]}\n").find("key 'axes'"),
+      std::string::npos);
   EXPECT_NE(ErrorOf(dir, "base: base.yaml\nmode: random\naxes:\n  - {key: seed, values: [1]}\n")
                 .find("key 'mode': value 'random'"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: seed, values: [1]}\n  - {key: seed, values: [2]}\n")
-                .find("is already set by another axis"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: 'a b', values: [1]}\n").find("is not a key path"),
+  EXPECT_NE(
+      ErrorOf(
+          dir,
+          "base: base.yaml\naxes:\n  - {key: seed, values: [1]}\n  - {key: seed, values: [2]}\n")
+          .find("is already set by another axis"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf(dir, "base: base.yaml\naxes:\n  - {key: 'a b', values: [1]}\n")
+                .find("is not a key path"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir, "base: base.yaml\nruns: 3\naxes:\n  - {key: seed, values: [1]}\n")
                 .find("'runs' is not a known key"),

@@ -97,7 +97,8 @@ class FakeEnv {
     ::setenv("FAKE_RUN_IGNORE_TERM", ignore_term ? "1" : "0", 1);
   }
   ~FakeEnv() {
-    for (const char* v : {"FAKE_RUN_LOG", "FAKE_RUN_SLEEP_MS", "FAKE_RUN_WORK", "FAKE_RUN_IGNORE_TERM"})
+    for (const char* v :
+         {"FAKE_RUN_LOG", "FAKE_RUN_SLEEP_MS", "FAKE_RUN_WORK", "FAKE_RUN_IGNORE_TERM"})
       ::unsetenv(v);
   }
 };
@@ -116,7 +117,8 @@ class SweepTest : public ::testing::Test {
                      const std::string& extra = "") {
     std::string text = "base: base.yaml\nset: {record.pose_rate: 0}\n" + extra +
                        "axes:\n  - {key: strategy.shaper.k, values: " + k_values + "}\n";
-    if (!v_values.empty()) text += "  - {key: trajectory.contact_velocity, values: " + v_values + "}\n";
+    if (!v_values.empty())
+      text += "  - {key: trajectory.contact_velocity, values: " + v_values + "}\n";
     WriteText(dir_ / "s.yaml", text);
     return dir_ / "s.yaml";
   }
@@ -171,11 +173,21 @@ TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv", &header);
   ASSERT_EQ(rows.size(), 6u);
   // Fixed columns, one per axis, then the flattened numeric metrics (strings left out).
-  const std::vector<std::string> expected = {
-      "index", "run", "status", "strategy.shaper.k", "trajectory.contact_velocity", "t_detect",
-      "peak_force", "peak_force_axis_x", "peak_force_axis_y", "peak_force_axis_z",
-      "after_contact_displacement", "recontacts", "iso15066.transient_limit",
-      "iso15066.peak_over_limit", "iso15066.pass"};
+  const std::vector<std::string> expected = {"index",
+                                             "run",
+                                             "status",
+                                             "strategy.shaper.k",
+                                             "trajectory.contact_velocity",
+                                             "t_detect",
+                                             "peak_force",
+                                             "peak_force_axis_x",
+                                             "peak_force_axis_y",
+                                             "peak_force_axis_z",
+                                             "after_contact_displacement",
+                                             "recontacts",
+                                             "iso15066.transient_limit",
+                                             "iso15066.peak_over_limit",
+                                             "iso15066.pass"};
   EXPECT_EQ(header, expected);
   const double k[] = {5, 5, 10, 10, 20, 20}, v[] = {0.1, 0.3, 0.1, 0.3, 0.1, 0.3};
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -202,8 +214,10 @@ TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
     EXPECT_EQ(ReadText(out() / "runs" / name / "scenario.resolved.yaml"), point);
   }
   const std::string record = ReadText(out() / "sweep.resolved.yaml");
-  EXPECT_NE(record.find("\"record.pose_rate=0\", \"strategy.shaper.k=20\", \"trajectory.contact_velocity=0.3\""),
-            std::string::npos)
+  EXPECT_NE(
+      record.find(
+          "\"record.pose_rate=0\", \"strategy.shaper.k=20\", \"trajectory.contact_velocity=0.3\""),
+      std::string::npos)
       << record;
   EXPECT_EQ(CountLines(log_, "done"), 6);
   EXPECT_FALSE(HasPartials(out() / "runs"));
@@ -366,7 +380,8 @@ TEST_F(SweepTest, SigkillOfTheSweepThenRestartCompletesEveryPointExactlyOnce) {
   const int done_at_kill = CountLines(log_, "done");
   EXPECT_LT(done_at_kill, 8);
 
-  // Restarted at once: its orphaned runs are still going; it waits for them and keeps their results.
+  // Restarted at once: its orphaned runs are still going; it waits for them and keeps their
+  // results.
   std::unique_ptr<ChildProcess> second = StartDriver(2);
   const std::optional<ChildExit> e2 = WaitFor(*second, 20.0);
   ASSERT_TRUE(e2.has_value());
