@@ -539,6 +539,12 @@ int RunSweepCommand(const SweepCommandOptions& o) {
 
   const fs::path dir = o.out.empty() ? fs::path("sweeps") / file.stem() : fs::path(o.out);
   std::error_code ec;
+  // Never scatter a sweep into a folder that holds something else.
+  if (fs::is_directory(dir, ec) && !fs::is_empty(dir, ec) && !fs::exists(dir / ".sweep.lock", ec) &&
+      !fs::exists(dir / "sweep.resolved.yaml", ec))
+    throw InputError({dir.string(), 0},
+                     "exists and is not a sweep folder (no sweep.resolved.yaml); "
+                     "allowed: a new or empty folder, or an earlier sweep's folder");
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
     throw InputError({dir.string(), 0}, "cannot be created (" + ec.message() +
@@ -547,21 +553,24 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   StopSignalGuard signals;
   FolderLock lock(dir);
   if (!lock.TryLock()) {
-    const long holder = lock.Holder();
-    if (holder > 0 && ::kill(static_cast<pid_t>(holder), 0) == 0)
-      throw InputError({dir.string(), 0}, "is in use by another sweep (pid " +
-                                              std::to_string(holder) +
-                                              "); allowed: wait for it, or another --out folder");
-    // The sweep that held it is gone but some of its runs still are: let them finish (their
-    // results are kept), rather than compute those points twice.
-    std::fprintf(stderr,
-                 "refshape sweep: %s: runs left by an earlier sweep (pid %ld) are still running; "
-                 "waiting for them to end\n",
-                 dir.c_str(), holder);
-    while (!lock.TryLock()) {
+    // Held: by a live sweep (refused), or by the runs of a sweep that was killed. Those are left
+    // to finish (their results are kept) rather than compute their points twice.
+    bool told = false;
+    do {
+      const long holder = lock.Holder();
+      if (holder > 0 && ::kill(static_cast<pid_t>(holder), 0) == 0)
+        throw InputError({dir.string(), 0}, "is in use by another sweep (pid " +
+                                                std::to_string(holder) +
+                                                "); allowed: wait for it, or another --out folder");
+      if (!told)
+        std::fprintf(stderr,
+                     "refshape sweep: %s: runs left by an earlier sweep (pid %ld) are still "
+                     "running; waiting for them to end\n",
+                     dir.c_str(), holder);
+      told = true;
       if (StopRequested()) return kSweepExitInterrupted;
       SleepPoll();
-    }
+    } while (!lock.TryLock());
   }
   lock.WritePid();
 

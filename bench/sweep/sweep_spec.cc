@@ -186,6 +186,12 @@ std::size_t CountPoints(const SweepSpec& spec) {
 
 std::vector<SweepPoint> ExpandPoints(const SweepSpec& spec, bool allow_over_limit) {
   const std::size_t n = CountPoints(spec);
+  constexpr std::size_t kHardLimit = 100000000;  // 1e8 points: beyond any sweep that can finish
+  if (n > kHardLimit)
+    throw InputError({spec.file.string(), 0},
+                     "the sweep has " + std::to_string(n) +
+                         " runs, more than can be run (1e8); allowed: fewer "
+                         "axis values");
   if (n > spec.runs_limit && !allow_over_limit)
     throw InputError({spec.file.string(), 0},
                      "the sweep has " + std::to_string(n) +

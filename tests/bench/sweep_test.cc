@@ -324,6 +324,21 @@ TEST_F(SweepTest, ADifferentSweepOnTheSameFolderIsRefused) {
   EXPECT_EQ(CountLines(log_, "start"), 2);
 }
 
+TEST_F(SweepTest, AFolderThatIsNotASweepIsNotWrittenInto) {
+  SweepFile("[5]");
+  fs::create_directories(out());
+  WriteText(out() / "thesis.tex", "precious");
+  FakeEnv env(log_, 0);
+  try {
+    RunSweepCommand(Options());
+    FAIL() << "a sweep was written into a foreign folder";
+  } catch (const sim::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("exists and is not a sweep folder"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(out() / "runs"));
+  EXPECT_EQ(CountLines(log_, "start"), 0);
+}
+
 TEST_F(SweepTest, BadPointsStopTheSweepBeforeAnyRun) {
   SweepFile("[5, 10, -4]");
   FakeEnv env(log_, 0);
