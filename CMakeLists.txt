@@ -21,6 +21,7 @@ set(REFSHAPE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(shaper)
 add_subdirectory(sim)
+add_subdirectory(render)
 add_subdirectory(bench)
 
 if(REFSHAPE_BUILD_TESTS)

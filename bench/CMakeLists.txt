@@ -15,3 +15,11 @@ set_target_properties(refshape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 if(REFSHAPE_BUILD_BENCH)
   add_subdirectory(perf)
 endif()
+
+# `refshape render` (issue 5): the subcommand's options and runner, kept out of main.cc so that tests
+# can call RunRenderCommand directly. main.cc wires it (see cli/render_command.h).
+add_library(refshape_render_command STATIC cli/render_command.cc)
+add_library(refshape::render_command ALIAS refshape_render_command)
+target_include_directories(refshape_render_command PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(refshape_render_command
+  PUBLIC refshape::render refshape::sim CLI11::CLI11 PRIVATE refshape::warnings)

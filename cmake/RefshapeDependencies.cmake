@@ -9,3 +9,7 @@ endif()
 if(REFSHAPE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
+# render/: OSMesa (offscreen GL; its library also exports the GL entry points), libpng, assimp.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+find_package(assimp REQUIRED)

@@ -39,3 +39,8 @@ endif()
 add_test(NAME replay_matches_independent_reference
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_reference_check.py
           $<TARGET_FILE:refshape> 40)
+
+refshape_add_test(render_tests
+  SOURCES render/synthetic_run.cc render/recorded_run_test.cc render/camera_text_test.cc
+          render/renderer_test.cc render/run_renderer_test.cc
+  LIBS refshape::render refshape::render_command)

@@ -1,0 +1,18 @@
+# refshape::render — offscreen rendering of a recorded run: the recorded-run reader, an OpenGL 3.3
+# core renderer behind a GlContext interface (OSMesa now; EGL surfaceless can replace it), camera,
+# text overlay font, PNG (libpng) and MP4 (the ffmpeg program over a pipe).
+add_library(refshape_render
+  src/recorded_run.cc
+  src/camera.cc
+  src/image.cc
+  src/text.cc
+  src/mesh.cc
+  src/gl_context_osmesa.cc
+  src/renderer.cc
+  src/video_writer.cc
+  src/run_renderer.cc)
+add_library(refshape::render ALIAS refshape_render)
+target_include_directories(refshape_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(refshape_render
+  PUBLIC refshape::sim Eigen3::Eigen
+  PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG assimp::assimp refshape::warnings)

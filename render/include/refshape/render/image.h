@@ -1,0 +1,31 @@
+// An 8-bit RGBA image, rows top to bottom (as PNG and video expect), and PNG files through libpng.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace refshape::render {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgba;  // width * height * 4 bytes, row 0 at the top
+
+  Image() = default;
+  Image(int w, int h) : width(w), height(h), rgba(static_cast<std::size_t>(w) * h * 4, 0) {}
+  std::uint8_t* Pixel(int x, int y) { return &rgba[(static_cast<std::size_t>(y) * width + x) * 4]; }
+  const std::uint8_t* Pixel(int x, int y) const {
+    return &rgba[(static_cast<std::size_t>(y) * width + x) * 4];
+  }
+};
+
+// Writes an RGB PNG (alpha dropped) at zlib level `compression` (1 = fast, ~5-9 ms at 640x480)
+// to a temporary name beside `path`, then renames it into place. Throws sim::InputError if the
+// folder cannot be written, std::runtime_error on a libpng failure.
+void WritePng(const std::filesystem::path& path, const Image& image, int compression = 1);
+
+// Reads an 8-bit RGB or RGBA PNG (tests and tools). Throws sim::InputError.
+Image ReadPng(const std::filesystem::path& path);
+
+}  // namespace refshape::render

@@ -1,0 +1,51 @@
+// RenderRecordedRun: a recorded run folder -> MP4 and/or PNG frames. Never re-simulates.
+//
+// Frame times: video frame k shows sim time t_k = from + k / (fps * slow_motion), k = 0, 1, ...
+// while t_k <= to (+1e-9 s); i.e. floor((to - from) * fps * slow_motion + 1e-9) + 1 frames
+// (slow_motion X: video time = X * sim time, so X = 4 plays a 1 s run in 4 s).
+// Poses: interpolated at t_k (PoseTrack::Interpolate). Overlays: the timeseries row nearest to t_k
+// gives the force and the latched flag; the nominal path is drawn whole (over [from, to]), the
+// shaped path up to t_k. Text line (top left): "t = 1.234 s  |F| = 0.52 N  strategy shaper
+// latched yes  arrow 2 cm/N" (and "slow-motion 4x" when X != 1).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace refshape::render {
+
+struct RenderRunOptions {
+  std::filesystem::path run_dir;
+  std::filesystem::path out_mp4;     // empty: no video
+  std::filesystem::path frames_dir;  // empty: no PNG frames (created if missing)
+  int width = 1280;
+  int height = 720;
+  double fps = 30.0;
+  std::string camera = "side";        // side | top | closeup | eye=..:target=..[:up=..][:fov=..]
+  std::optional<double> from, to;     // sim time window [s]; default: the whole recording
+  double slow_motion = 1.0;           // video time / sim time
+  double force_scale = 0.02;          // arrow length per newton [m/N]
+  int msaa_samples = 4;
+  std::string ffmpeg = "ffmpeg";
+};
+
+struct RenderRunSummary {
+  int frames = 0;
+  double from = 0.0, to = 0.0;      // sim time rendered [s]
+  double wall_seconds = 0.0;
+  std::string renderer;             // GL renderer description
+  std::vector<std::string> warnings;
+};
+
+// Throws sim::InputError (bad options, missing/malformed run files, no ffmpeg, unwritable output:
+// exit code 2) or std::runtime_error (a failure while rendering or encoding: exit code 1).
+// Nothing is left under the output names on failure.
+RenderRunSummary RenderRecordedRun(const RenderRunOptions& options);
+
+// The text line of one frame (also used by tests).
+std::string OverlayText(double t, double force_norm, const std::string& strategy, bool latched,
+                        bool has_series, double force_scale, double slow_motion);
+
+}  // namespace refshape::render

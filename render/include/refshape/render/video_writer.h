@@ -1,0 +1,58 @@
+// VideoWriter: H.264 MP4 through the ffmpeg program over a pipe (no libav linking):
+//   ffmpeg -f rawvideo -pix_fmt rgba -s WxH -r FPS -i - -c:v libx264 -preset P -crf C
+//          -pix_fmt yuv420p -movflags +faststart -f mp4 OUT.tmp-PID
+// Frames are RGBA, rows top down (so no vflip). The file appears under its final name only after
+// Finish() succeeded; a writer destroyed before that stops ffmpeg and removes the temporary file.
+#pragma once
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+
+#include "refshape/render/image.h"
+
+namespace refshape::render {
+
+struct VideoSettings {
+  int width = 640;   // even
+  int height = 480;  // even
+  double fps = 30.0;
+  std::string ffmpeg = "ffmpeg";  // a program name looked up on PATH, or a path
+  std::string preset = "veryfast";
+  int crf = 18;  // x264 constant rate factor: 18 = visually lossless for this content
+};
+
+// The absolute path of `program` (a name on PATH, or a path), or empty if it is not executable.
+std::filesystem::path FindProgram(const std::string& program);
+
+class VideoWriter {
+ public:
+  // Checks everything that can be checked before encoding and throws sim::InputError (one line):
+  // odd or tiny size, ffmpeg not found, output folder missing or not writable. Then starts ffmpeg.
+  VideoWriter(std::filesystem::path out_mp4, const VideoSettings& settings);
+  ~VideoWriter();
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  // Sends one frame (width x height); throws std::runtime_error if ffmpeg has gone away.
+  void AddFrame(const Image& frame);
+  // Closes the pipe, waits for ffmpeg, and renames the file into place; throws std::runtime_error
+  // with ffmpeg's last message line on failure.
+  void Finish();
+
+  int frames() const { return frames_; }
+  const std::filesystem::path& path() const { return out_; }
+
+ private:
+  void Abort();
+  std::string LastLogLine() const;
+
+  std::filesystem::path out_, tmp_, log_;
+  VideoSettings settings_;
+  pid_t pid_ = -1;
+  int pipe_fd_ = -1;
+  int frames_ = 0;
+};
+
+}  // namespace refshape::render

@@ -1,0 +1,130 @@
+#include "refshape/render/image.h"
+
+#include <png.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "refshape/sim/io/input_error.h"
+
+namespace refshape::render {
+namespace {
+
+// libpng reports errors through a callback; turning them into C++ exceptions across its C frames
+// is undefined, so use its setjmp protocol and keep the message here.
+struct PngErrorState {
+  char message[256] = {0};
+};
+
+void OnPngError(png_structp png, png_const_charp msg) {
+  auto* state = static_cast<PngErrorState*>(png_get_error_ptr(png));
+  std::snprintf(state->message, sizeof(state->message), "%s", msg);
+  png_longjmp(png, 1);
+}
+void OnPngWarning(png_structp, png_const_charp) {}
+
+class FileCloser {
+ public:
+  explicit FileCloser(std::FILE* f) : f_(f) {}
+  ~FileCloser() {
+    if (f_) std::fclose(f_);
+  }
+  int Close() {
+    const int rc = std::fclose(f_);
+    f_ = nullptr;
+    return rc;
+  }
+
+ private:
+  std::FILE* f_;
+};
+
+}  // namespace
+
+void WritePng(const std::filesystem::path& path, const Image& image, int compression) {
+  const std::filesystem::path tmp =
+      path.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f)
+    throw sim::InputError({path.string(), 0}, std::string("cannot be written (") +
+                                                  std::strerror(errno) +
+                                                  "); allowed: a path in an existing, writable folder");
+  FileCloser closer(f);
+  PngErrorState err;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, OnPngError, OnPngWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  // Row pointers into the image; RGBA in memory, RGB in the file (png_set_filler strips alpha).
+  std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
+  for (int y = 0; y < image.height; ++y)
+    rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(image.Pixel(0, y));
+  volatile bool ok = png && info;
+  if (ok && setjmp(png_jmpbuf(png)) == 0) {
+    png_init_io(png, f);
+    png_set_compression_level(png, compression);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+                 static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_write_info(png, info);
+    png_set_filler(png, 0, PNG_FILLER_AFTER);
+    png_write_image(png, rows.data());
+    png_write_end(png, nullptr);
+  } else {
+    ok = false;
+  }
+  png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
+  const bool closed = closer.Close() == 0;
+  std::error_code ec;
+  if (!ok || !closed) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": PNG write failed: " +
+                             (err.message[0] ? err.message : "disk full or I/O error"));
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": cannot move the finished PNG into place");
+  }
+}
+
+Image ReadPng(const std::filesystem::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw sim::InputError({path.string(), 0}, "cannot be read; allowed: an existing PNG file");
+  FileCloser closer(f);
+  PngErrorState err;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, OnPngError, OnPngWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  Image img;
+  std::vector<png_bytep> rows;
+  volatile bool ok = png && info;
+  if (ok && setjmp(png_jmpbuf(png)) == 0) {
+    png_init_io(png, f);
+    png_read_info(png, info);
+    const png_byte depth = png_get_bit_depth(png, info);
+    const png_byte type = png_get_color_type(png, info);
+    if (depth != 8 || (type != PNG_COLOR_TYPE_RGB && type != PNG_COLOR_TYPE_RGBA)) {
+      std::snprintf(err.message, sizeof(err.message), "not an 8-bit RGB/RGBA PNG");
+      png_longjmp(png, 1);
+    }
+    if (type == PNG_COLOR_TYPE_RGB) png_set_filler(png, 0xff, PNG_FILLER_AFTER);
+    img = Image(static_cast<int>(png_get_image_width(png, info)),
+                static_cast<int>(png_get_image_height(png, info)));
+    rows.resize(static_cast<std::size_t>(img.height));
+    for (int y = 0; y < img.height; ++y) rows[static_cast<std::size_t>(y)] = img.Pixel(0, y);
+    png_read_image(png, rows.data());
+    png_read_end(png, nullptr);
+  } else {
+    ok = false;
+  }
+  png_destroy_read_struct(png ? &png : nullptr, info ? &info : nullptr, nullptr);
+  if (!ok)
+    throw sim::InputError({path.string(), 0},
+                          std::string("is not a readable PNG (") + err.message + ")");
+  return img;
+}
+
+}  // namespace refshape::render

@@ -1,0 +1,194 @@
+#include "refshape/render/run_renderer.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "refshape/render/camera.h"
+#include "refshape/render/image.h"
+#include "refshape/render/recorded_run.h"
+#include "refshape/render/renderer.h"
+#include "refshape/render/text.h"
+#include "refshape/render/video_writer.h"
+#include "refshape/sim/io/input_error.h"
+#include "refshape/sim/io/yaml_reader.h"
+
+namespace refshape::render {
+namespace {
+
+using sim::FormatNumber;
+using sim::InputError;
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+// Every body origin and the sensor origin over the recorded frames inside [from, to].
+void Bounds(const RecordedRun& run, double from, double to, Eigen::AlignedBox3d* scene,
+            Eigen::AlignedBox3d* focus) {
+  scene->setEmpty();
+  focus->setEmpty();
+  const PoseTrack& p = run.poses;
+  for (int f = 0; f < p.frames(); ++f) {
+    const bool inside = p.t[static_cast<std::size_t>(f)] >= from - 1e-9 &&
+                        p.t[static_cast<std::size_t>(f)] <= to + 1e-9;
+    if (!inside && p.frames() > 1) continue;
+    for (int b = 0; b < p.n_bodies; ++b) {
+      const double* v = &p.values[(static_cast<std::size_t>(f) * p.n_bodies + b) * 7];
+      const Eigen::Vector3d x(v[0], v[1], v[2]);
+      scene->extend(x);
+      if (b == run.scene.sensor_body) focus->extend(x);
+    }
+  }
+  if (scene->isEmpty()) scene->extend(Eigen::Vector3d::Zero());
+  if (focus->isEmpty()) *focus = *scene;
+}
+
+}  // namespace
+
+std::string OverlayText(double t, double force_norm, const std::string& strategy, bool latched,
+                        bool has_series, double force_scale, double slow_motion) {
+  std::string s = "t = " + Fixed(t, 3) + " s";
+  if (has_series) s += "   |F| = " + Fixed(force_norm, 2) + " N";
+  s += "   strategy " + strategy;
+  if (has_series) s += "   latched " + std::string(latched ? "yes" : "no");
+  if (has_series) {
+    const double cm_per_n = force_scale * 100.0;
+    s += "   arrow " + (std::abs(cm_per_n - std::round(cm_per_n)) < 1e-9 ? Fixed(cm_per_n, 0)
+                                                                         : Fixed(cm_per_n, 2)) +
+         " cm/N";
+  }
+  if (slow_motion != 1.0) s += "   slow-motion " + FormatNumber(slow_motion) + "x";
+  return s;
+}
+
+RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  if (o.out_mp4.empty() && o.frames_dir.empty())
+    throw InputError({}, "--out", "", "is missing", "an output .mp4 file (--out) and/or a frame folder (--frames)");
+  if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
+    throw InputError({}, "--size", std::to_string(o.width) + "x" + std::to_string(o.height),
+                     "is out of range", "WxH with 16 <= W, H <= 8192 (even for video)");
+  if (!o.out_mp4.empty() && (o.width % 2 != 0 || o.height % 2 != 0))
+    throw InputError({}, "--size", std::to_string(o.width) + "x" + std::to_string(o.height),
+                     "is not valid for H.264 yuv420p video", "even width and height");
+  if (!(o.fps > 0.0 && o.fps <= 1000.0))
+    throw InputError({}, "--fps", FormatNumber(o.fps), "is out of range", "(0, 1000] frames/s");
+  if (!(o.slow_motion > 0.0 && o.slow_motion <= 1000.0))
+    throw InputError({}, "--slow-motion", FormatNumber(o.slow_motion), "is out of range",
+                     "(0, 1000] (video seconds per simulated second)");
+  if (!(o.force_scale > 0.0 && o.force_scale <= 10.0))
+    throw InputError({}, "force scale", FormatNumber(o.force_scale), "is out of range", "(0, 10] m/N");
+
+  RenderRunSummary summary;
+  const RecordedRun run = LoadRecordedRun(o.run_dir);
+  summary.warnings = run.warnings;
+  const double t_first = run.poses.t.front(), t_last = run.poses.t.back();
+  const double from = o.from.value_or(t_first), to = o.to.value_or(t_last);
+  std::string window = "[";  // built in steps: GCC 12 warns falsely (-Wrestrict) on one long "+" chain
+  window += FormatNumber(t_first);
+  window += ", ";
+  window += FormatNumber(t_last);
+  window += "] s (the recording)";
+  if (!(from >= t_first - 1e-9 && from <= t_last + 1e-9))
+    throw InputError({}, "--from", FormatNumber(from), "is outside the recording", "a time in " + window);
+  if (!(to >= from && to <= t_last + 1e-9))
+    throw InputError({}, "--to", FormatNumber(to), "is outside the recording or before --from",
+                     "a time in " + window + " and >= --from");
+  const double dt_frame = 1.0 / (o.fps * o.slow_motion);
+  const int frames = static_cast<int>(std::floor((to - from) / dt_frame + 1e-9)) + 1;
+  summary.from = from;
+  summary.to = from + (frames - 1) * dt_frame;
+
+  Eigen::AlignedBox3d scene_box, focus_box;
+  Bounds(run, from, to, &scene_box, &focus_box);
+  const Camera camera = CameraFromSpec(o.camera, scene_box, focus_box,
+                                       static_cast<double>(o.width) / o.height);
+
+  // Outputs are checked (and ffmpeg started) before the first frame is rendered.
+  if (!o.frames_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.frames_dir, ec);
+    if (!std::filesystem::is_directory(o.frames_dir, ec) || ::access(o.frames_dir.c_str(), W_OK) != 0)
+      throw InputError({o.frames_dir.string(), 0},
+                       "cannot be created or written; allowed: a writable folder for the PNG frames");
+  }
+  std::unique_ptr<VideoWriter> video;
+  if (!o.out_mp4.empty()) {
+    VideoSettings vs;
+    vs.width = o.width;
+    vs.height = o.height;
+    vs.fps = o.fps;
+    vs.ffmpeg = o.ffmpeg;
+    video = std::make_unique<VideoWriter>(o.out_mp4, vs);
+  }
+
+  RenderStyle style;
+  style.msaa_samples = o.msaa_samples;
+  style.force_scale = o.force_scale;
+  Renderer renderer(CreateOffscreenContext(), run.scene, o.width, o.height, style);
+  summary.renderer = renderer.Description();
+
+  // Paths: the nominal one over the window, the shaped one growing with time.
+  const OverlaySeries& series = run.series;
+  const bool has_series = !series.empty();
+  std::size_t row_from = 0, row_to = 0;
+  if (has_series) {
+    row_from = series.Nearest(from);
+    row_to = series.Nearest(to);
+    std::vector<Eigen::Vector3d> sn(series.sn_W.begin() + static_cast<std::ptrdiff_t>(row_from),
+                                    series.sn_W.begin() + static_cast<std::ptrdiff_t>(row_to) + 1);
+    std::vector<Eigen::Vector3d> sd(series.sd_W.begin() + static_cast<std::ptrdiff_t>(row_from),
+                                    series.sd_W.begin() + static_cast<std::ptrdiff_t>(row_to) + 1);
+    renderer.SetPaths(sn, sd);
+  }
+
+  std::vector<Eigen::Isometry3d> X_WB(static_cast<std::size_t>(run.poses.n_bodies),
+                                      Eigen::Isometry3d::Identity());
+  Image image(o.width, o.height);
+  const int text_scale = std::max(1, o.height / 360);
+  char name[32];
+  for (int k = 0; k < frames; ++k) {
+    const double t = from + k * dt_frame;
+    run.poses.Interpolate(t, &X_WB);
+    FrameOverlay overlay;
+    double force = 0.0;
+    bool latched = false;
+    if (has_series) {
+      const std::size_t row = series.Nearest(t);
+      overlay.nominal_points = static_cast<int>(row_to - row_from + 1);
+      overlay.shaped_points = static_cast<int>(row - row_from + 1);
+      overlay.F_W = series.F_W[row];
+      force = overlay.F_W.norm();
+      latched = series.latched[row];
+      if (run.scene.sensor_body >= 0) {
+        overlay.show_force = true;
+        overlay.p_WS = X_WB[static_cast<std::size_t>(run.scene.sensor_body)].translation();
+      }
+    }
+    renderer.Render(X_WB, camera, overlay, &image);
+    const std::string text =
+        OverlayText(t, force, run.scene.strategy, latched, has_series, o.force_scale, o.slow_motion);
+    const int pad = 3 * text_scale;
+    FillRect(&image, 0, 0, TextWidth(text, text_scale) + 2 * pad, TextHeight(text_scale) + 2 * pad,
+             {0, 0, 0}, 0.55);
+    DrawText(&image, pad, pad, text, text_scale, {255, 255, 255});
+    if (video) video->AddFrame(image);
+    if (!o.frames_dir.empty()) {
+      std::snprintf(name, sizeof(name), "frame_%06d.png", k);
+      WritePng(o.frames_dir / name, image, 1);
+    }
+  }
+  if (video) video->Finish();
+  summary.frames = frames;
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return summary;
+}
+
+}  // namespace refshape::render

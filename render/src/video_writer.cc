@@ -1,0 +1,198 @@
+#include "refshape/render/video_writer.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "refshape/sim/io/input_error.h"
+
+extern char** environ;
+
+namespace refshape::render {
+namespace {
+
+bool IsExecutable(const std::filesystem::path& p) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
+}
+
+std::string FormatFps(double fps) {
+  std::ostringstream s;
+  s.precision(10);
+  s << fps;
+  return s.str();
+}
+
+}  // namespace
+
+std::filesystem::path FindProgram(const std::string& program) {
+  if (program.empty()) return {};
+  if (program.find('/') != std::string::npos)
+    return IsExecutable(program) ? std::filesystem::absolute(program) : std::filesystem::path();
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) continue;
+    const std::filesystem::path candidate = std::filesystem::path(dir) / program;
+    if (IsExecutable(candidate)) return candidate;
+  }
+  return {};
+}
+
+VideoWriter::VideoWriter(std::filesystem::path out_mp4, const VideoSettings& settings)
+    : out_(std::move(out_mp4)), settings_(settings) {
+  const std::string out = out_.string();
+  if (settings_.width % 2 != 0 || settings_.height % 2 != 0 || settings_.width < 16 ||
+      settings_.height < 16)
+    throw sim::InputError({}, "--size", std::to_string(settings_.width) + "x" +
+                                            std::to_string(settings_.height),
+                          "is not valid for H.264 yuv420p video", "even width and height >= 16");
+  if (!(settings_.fps > 0.0 && settings_.fps <= 1000.0))
+    throw sim::InputError({}, "--fps", FormatFps(settings_.fps), "is out of range", "(0, 1000] frames/s");
+  const std::filesystem::path ffmpeg = FindProgram(settings_.ffmpeg);
+  if (ffmpeg.empty())
+    throw sim::InputError({}, "ffmpeg", settings_.ffmpeg,
+                          "is not an executable program on PATH (needed to write " + out + ")",
+                          "install ffmpeg (bash scripts/setup.sh) or write PNG frames with --frames");
+  const std::filesystem::path folder =
+      out_.has_parent_path() ? out_.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    throw sim::InputError({out, 0}, "cannot be written: folder '" + folder.string() +
+                                        "' does not exist; allowed: a path in an existing, writable folder");
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw sim::InputError({out, 0}, "cannot be written: folder '" + folder.string() +
+                                        "' is not writable; allowed: a path in an existing, writable folder");
+
+  const std::string suffix = ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+  tmp_ = out + suffix;
+  log_ = out + suffix + ".log";
+  const std::string size = std::to_string(settings_.width) + "x" + std::to_string(settings_.height);
+  const std::vector<std::string> args = {
+      ffmpeg.string(), "-nostdin",  "-hide_banner", "-loglevel", "error", "-y",
+      "-f", "rawvideo", "-pix_fmt", "rgba", "-s", size, "-r", FormatFps(settings_.fps), "-i", "-",
+      "-c:v", "libx264", "-preset", settings_.preset, "-crf", std::to_string(settings_.crf),
+      "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", tmp_.string()};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw std::runtime_error(std::string("render: cannot create a pipe: ") + std::strerror(errno));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log_.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[0]);
+  if (rc != 0) {
+    ::close(fds[1]);
+    pid_ = -1;
+    std::filesystem::remove(log_, ec);
+    throw std::runtime_error("render: cannot start " + ffmpeg.string() + ": " + std::strerror(rc));
+  }
+  pipe_fd_ = fds[1];
+}
+
+VideoWriter::~VideoWriter() { Abort(); }
+
+void VideoWriter::Abort() {
+  if (pipe_fd_ >= 0) ::close(pipe_fd_);
+  pipe_fd_ = -1;
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+  std::error_code ec;
+  if (!tmp_.empty()) std::filesystem::remove(tmp_, ec);
+  if (!log_.empty()) std::filesystem::remove(log_, ec);
+}
+
+std::string VideoWriter::LastLogLine() const {
+  std::ifstream in(log_);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last.empty() ? "no message" : last;
+}
+
+void VideoWriter::AddFrame(const Image& frame) {
+  if (frame.width != settings_.width || frame.height != settings_.height)
+    throw std::runtime_error("render: frame size does not match the video size");
+  if (pipe_fd_ < 0) throw std::runtime_error("render: video already finished");
+  // A dead ffmpeg makes write() fail with EPIPE; SIGPIPE would kill us instead, so block it here.
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
+  const std::uint8_t* p = frame.rgba.data();
+  std::size_t left = frame.rgba.size();
+  int err = 0;
+  while (left > 0) {
+    const ssize_t n = ::write(pipe_fd_, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  // Consume a SIGPIPE raised while blocked, then restore the mask.
+  if (err == EPIPE) {
+    timespec zero{0, 0};
+    sigtimedwait(&block, nullptr, &zero);
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  if (err != 0) {
+    int status = 0;
+    if (pid_ > 0 && ::waitpid(pid_, &status, 0) == pid_) pid_ = -1;
+    const std::string msg = "render: ffmpeg stopped accepting frames (" + LastLogLine() + ")";
+    Abort();
+    throw std::runtime_error(msg);
+  }
+  ++frames_;
+}
+
+void VideoWriter::Finish() {
+  if (pipe_fd_ < 0) throw std::runtime_error("render: video already finished");
+  ::close(pipe_fd_);
+  pipe_fd_ = -1;
+  int status = 0;
+  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    const std::string msg = "render: ffmpeg failed writing " + out_.string() + " (" + LastLogLine() + ")";
+    Abort();
+    throw std::runtime_error(msg);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp_, out_, ec);
+  if (ec) {
+    Abort();
+    throw std::runtime_error("render: cannot move the finished video into place: " + ec.message());
+  }
+  tmp_.clear();
+  std::filesystem::remove(log_, ec);
+  log_.clear();
+}
+
+}  // namespace refshape::render

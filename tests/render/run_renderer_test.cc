@@ -1,0 +1,207 @@
+// End to end: a synthetic run folder -> MP4 (checked with ffprobe) and PNG frames; the errors.
+#include "refshape/render/run_renderer.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+
+#include "refshape/render/image.h"
+#include "refshape/render/video_writer.h"
+#include "refshape/sim/io/input_error.h"
+#include "render_command.h"
+#include "synthetic_run.h"
+
+namespace refshape::render {
+namespace {
+
+using testing::TempDir;
+using testing::WriteSyntheticRun;
+
+std::string Capture(const std::string& cmd) {
+  std::string out;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return out;
+  std::array<char, 256> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  ::pclose(p);
+  return out;
+}
+
+std::vector<std::string> Files(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+RenderRunOptions SmallOptions(const TempDir& dir) {
+  RenderRunOptions o;
+  o.run_dir = dir / "run";
+  o.width = 160;
+  o.height = 120;
+  o.fps = 20;
+  o.msaa_samples = 0;
+  return o;
+}
+
+TEST(RenderRun, VideoHasTheExpectedFrameCountSizeAndFormat) {
+  if (FindProgram("ffprobe").empty()) GTEST_SKIP() << "ffprobe not installed";
+  TempDir dir("video");
+  WriteSyntheticRun(dir / "run");
+  RenderRunOptions o = SmallOptions(dir);
+  o.out_mp4 = dir / "out.mp4";
+  o.frames_dir = dir / "frames";
+  o.from = 0.2;
+  o.to = 0.7;  // 0.5 s at 20 fps: 11 frames
+  const RenderRunSummary s = RenderRecordedRun(o);
+  EXPECT_EQ(s.frames, 11);
+  EXPECT_NEAR(s.to, 0.7, 1e-12);
+  const std::string probe = Capture(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=codec_name,pix_fmt,width,height,nb_read_frames -of default=noprint_wrappers=1 '" +
+      o.out_mp4.string() + "'");
+  EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("pix_fmt=yuv420p"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("width=160"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("height=120"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("nb_read_frames=11"), std::string::npos) << probe;
+  // Nothing temporary is left beside the video; 11 PNG frames of the right size.
+  EXPECT_EQ(Files(dir.path()), (std::vector<std::string>{"frames", "out.mp4", "run"}));
+  EXPECT_EQ(Files(o.frames_dir).size(), 11u);
+  const Image last = ReadPng(o.frames_dir / "frame_000010.png");
+  EXPECT_EQ(last.width, 160);
+  EXPECT_EQ(last.height, 120);
+}
+
+TEST(RenderRun, SlowMotionMultipliesTheFrameCount) {
+  TempDir dir("slowmo");
+  WriteSyntheticRun(dir / "run");
+  RenderRunOptions o = SmallOptions(dir);
+  o.frames_dir = dir / "frames";
+  o.from = 0.5;
+  o.to = 0.6;
+  o.slow_motion = 4.0;  // 0.1 s sim -> 0.4 s video at 20 fps: 9 frames
+  EXPECT_EQ(RenderRecordedRun(o).frames, 9);
+  EXPECT_EQ(Files(o.frames_dir).size(), 9u);
+}
+
+TEST(RenderRun, TextLineStatesTimeForceStrategyLatchAndScale) {
+  EXPECT_EQ(OverlayText(1.2345, 0.5, "shaper", true, true, 0.02, 1.0),
+            "t = 1.234 s   |F| = 0.50 N   strategy shaper   latched yes   arrow 2 cm/N");
+  EXPECT_EQ(OverlayText(0.0, 0.0, "stop", false, false, 0.02, 4.0),
+            "t = 0.000 s   strategy stop   slow-motion 4x");
+}
+
+TEST(RenderRun, MissingFfmpegIsAnInputErrorAndWritesNothing) {
+  TempDir dir("noffmpeg");
+  WriteSyntheticRun(dir / "run");
+  RenderRunOptions o = SmallOptions(dir);
+  o.out_mp4 = dir / "out.mp4";
+  o.ffmpeg = "/nonexistent/ffmpeg";
+  try {
+    RenderRecordedRun(o);
+    FAIL() << "no error";
+  } catch (const sim::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ffmpeg"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Files(dir.path()), std::vector<std::string>{"run"});
+}
+
+TEST(RenderRun, UnwritableFolderIsAnInputError) {
+  TempDir dir("unwritable");
+  WriteSyntheticRun(dir / "run");
+  RenderRunOptions o = SmallOptions(dir);
+  o.out_mp4 = dir / "missing_folder" / "out.mp4";
+  try {
+    RenderRecordedRun(o);
+    FAIL() << "no error";
+  } catch (const sim::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  // A "folder" that is a file cannot take PNG frames either.
+  std::ofstream(dir / "plain_file") << "x";
+  RenderRunOptions f = SmallOptions(dir);
+  f.frames_dir = dir / "plain_file";
+  EXPECT_THROW(RenderRecordedRun(f), sim::InputError);
+}
+
+TEST(RenderRun, RunWithoutPosesIsAnInputError) {
+  TempDir dir("noposes");
+  WriteSyntheticRun(dir / "run");
+  std::filesystem::remove(dir / "run" / "poses.bin");
+  RenderRunOptions o = SmallOptions(dir);
+  o.out_mp4 = dir / "out.mp4";
+  EXPECT_THROW(RenderRecordedRun(o), sim::InputError);
+  EXPECT_EQ(Files(dir.path()), std::vector<std::string>{"run"});
+}
+
+TEST(RenderRun, EncoderFailureLeavesNoPartialVideo) {
+  TempDir dir("ffmpegfails");
+  WriteSyntheticRun(dir / "run");
+  const std::filesystem::path fake = dir / "fake_ffmpeg";
+  std::ofstream(fake) << "#!/bin/sh\necho 'fake encoder gave up' >&2\nexit 3\n";
+  std::filesystem::permissions(fake, std::filesystem::perms::owner_all);
+  RenderRunOptions o = SmallOptions(dir);
+  o.out_mp4 = dir / "out.mp4";
+  o.ffmpeg = fake.string();
+  try {
+    RenderRecordedRun(o);
+    FAIL() << "no error";
+  } catch (const sim::InputError& e) {
+    FAIL() << "an encoder failure is not bad input: " << e.what();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("fake encoder gave up"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Files(dir.path()), (std::vector<std::string>{"fake_ffmpeg", "run"}));
+}
+
+TEST(RenderRun, OptionErrorsNameTheOption) {
+  TempDir dir("options");
+  WriteSyntheticRun(dir / "run");
+  auto message = [&](const std::function<void(RenderRunOptions&)>& change) {
+    RenderRunOptions o = SmallOptions(dir);
+    o.frames_dir = dir / "frames";
+    change(o);
+    try {
+      RenderRecordedRun(o);
+    } catch (const sim::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([](RenderRunOptions& o) { o.to = 5.0; }).find("--to"), std::string::npos);
+  EXPECT_NE(message([](RenderRunOptions& o) { o.from = -1.0; }).find("--from"), std::string::npos);
+  EXPECT_NE(message([](RenderRunOptions& o) { o.fps = 0.0; }).find("--fps"), std::string::npos);
+  EXPECT_NE(message([](RenderRunOptions& o) { o.camera = "front"; }).find("--camera"), std::string::npos);
+  EXPECT_NE(message([](RenderRunOptions& o) {
+              o.out_mp4 = "x.mp4";
+              o.width = 161;
+            }).find("--size"),
+            std::string::npos);
+}
+
+TEST(RenderCommand, RunsFromCommandOptionsAndRejectsABadSize) {
+  TempDir dir("command");
+  WriteSyntheticRun(dir / "run");
+  cli::RenderCommandOptions o;
+  o.run_dir = (dir / "run").string();
+  o.frames = (dir / "frames").string();
+  o.size = "96x64";
+  o.fps = 10;
+  o.camera = "closeup";
+  o.from = 0.0;
+  o.to = 0.3;
+  EXPECT_EQ(cli::RunRenderCommand(o), 0);
+  EXPECT_EQ(Files(dir / "frames").size(), 4u);
+  EXPECT_EQ(ReadPng(dir / "frames" / "frame_000003.png").width, 96);
+  o.size = "96by64";
+  EXPECT_THROW(cli::RunRenderCommand(o), sim::InputError);
+}
+
+}  // namespace
+}  // namespace refshape::render
