@@ -1,3 +1,8 @@
 add_executable(bench_shaper shaper_step_bench.cc)
 target_link_libraries(bench_shaper PRIVATE refshape::shaper benchmark::benchmark refshape::warnings)
 set_target_properties(bench_shaper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Rendering: frames per second of render (+ MP4 encode / PNG) at 640x480 and 1280x720.
+add_executable(bench_render render_bench.cc)
+target_link_libraries(bench_render PRIVATE refshape::render refshape::warnings)
+set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

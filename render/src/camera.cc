@@ -21,7 +21,9 @@ Camera Framing(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& direction,
   c.fov_y = 40.0 * kPi / 180.0;
   const double radius = 0.5 * box.diagonal().norm() + margin;
   const double half_fov = std::min(0.5 * c.fov_y, std::atan(std::tan(0.5 * c.fov_y) * aspect));
-  const double distance = radius / std::sin(half_fov);
+  // Far enough that the box's bounding sphere fits the narrower half-angle (r / tan: the sphere's
+  // centre plane fits; its near cap may touch the border, which the margin absorbs).
+  const double distance = radius / std::tan(half_fov);
   c.target = box.center();
   c.eye = c.target + distance * direction.normalized();
   c.up = up;
@@ -73,8 +75,8 @@ PixelProjection ProjectToPixel(const Camera& camera, int width, int height,
 
 std::optional<Camera> PresetCamera(const std::string& name, const Eigen::AlignedBox3d& scene_box,
                                    const Eigen::AlignedBox3d& focus_box, double aspect) {
-  if (name == "side") return Framing(scene_box, {-1.0, 0.0, 0.25}, Eigen::Vector3d::UnitZ(), 0.2, aspect);
-  if (name == "top") return Framing(scene_box, {0.0, 0.0, 1.0}, Eigen::Vector3d::UnitX(), 0.2, aspect);
+  if (name == "side") return Framing(scene_box, {-1.0, 0.0, 0.25}, Eigen::Vector3d::UnitZ(), 0.1, aspect);
+  if (name == "top") return Framing(scene_box, {0.0, 0.0, 1.0}, Eigen::Vector3d::UnitX(), 0.1, aspect);
   if (name == "closeup")
     return Framing(focus_box, {-1.0, 0.3, 0.4}, Eigen::Vector3d::UnitZ(), 0.15, aspect);
   return std::nullopt;

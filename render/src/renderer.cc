@@ -168,6 +168,7 @@ struct DrawItem {
   Eigen::Matrix4d A_BV = Eigen::Matrix4d::Identity();
   Eigen::Matrix3d N_BV = Eigen::Matrix3d::Identity();  // inverse transpose of A_BV's linear part
   Eigen::Vector4f rgba = Eigen::Vector4f::Ones();
+  bool closed = true;  // generated primitives: closed, wound counter-clockwise outwards (cullable)
 };
 
 Eigen::Vector4f ToColor(const Rgb& c) {
@@ -273,8 +274,10 @@ Renderer::Renderer(std::unique_ptr<GlContext> context, const SceneDescription& s
   // Shared unit primitives (scaled per visual) and meshes (one upload per file and scale).
   const int box = 0, sphere = 1, cylinder = 2;
   r.meshes.push_back(Upload(internal::UnitBox()));
-  r.meshes.push_back(Upload(internal::UnitSphere(32, 16)));
-  r.meshes.push_back(Upload(internal::UnitCylinder(32)));
+  // Tessellation: llvmpipe's cost grows with triangles (BULLET.md), and per-pixel normals hide facets
+  // everywhere but on silhouettes, so primitives stay at a few hundred triangles.
+  r.meshes.push_back(Upload(internal::UnitSphere(20, 10)));
+  r.meshes.push_back(Upload(internal::UnitCylinder(20)));
   std::map<std::pair<std::string, std::string>, int> loaded;
   for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
     for (const Visual& v : scene.bodies[b].visuals) {
@@ -296,7 +299,7 @@ Renderer::Renderer(std::unique_ptr<GlContext> context, const SceneDescription& s
           break;
         case Visual::Type::kCapsule:
           item.mesh = static_cast<int>(r.meshes.size());
-          r.meshes.push_back(Upload(internal::Capsule(v.radius, v.length, 32, 8)));
+          r.meshes.push_back(Upload(internal::Capsule(v.radius, v.length, 20, 5)));
           break;
         case Visual::Type::kMesh: {
           const std::pair<std::string, std::string> key{
@@ -309,6 +312,7 @@ Renderer::Renderer(std::unique_ptr<GlContext> context, const SceneDescription& s
             r.meshes.push_back(Upload(internal::LoadMeshFile(v.mesh_file, v.mesh_scale)));
           }
           item.mesh = it->second;
+          item.closed = false;  // a file's winding is not trusted: draw both sides
           break;
         }
       }
@@ -374,7 +378,8 @@ void Renderer::Render(const std::vector<Eigen::Isometry3d>& X_WB, const Camera& 
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glDisable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
 
   const Eigen::Matrix4d V = ViewMatrix(camera);
   const Eigen::Matrix4d VP = ProjectionMatrix(camera, static_cast<double>(r.width) / r.height) * V;
@@ -404,6 +409,8 @@ void Renderer::Render(const std::vector<Eigen::Isometry3d>& X_WB, const Camera& 
       glUniformMatrix4fv(r.u_model, 1, GL_FALSE, M.data());
       glUniformMatrix3fv(r.u_normal, 1, GL_FALSE, N.data());
       glUniform4fv(r.u_color, 1, item.rgba.data());
+      if (item.closed) glEnable(GL_CULL_FACE);
+      else glDisable(GL_CULL_FACE);
       const GpuMesh& m = r.meshes[static_cast<std::size_t>(item.mesh)];
       glBindVertexArray(m.vao);
       glDrawArrays(GL_TRIANGLES, 0, m.vertices);
@@ -412,6 +419,7 @@ void Renderer::Render(const std::vector<Eigen::Isometry3d>& X_WB, const Camera& 
 
   glUniform1i(r.u_checker, 0);
   draw_items(r.opaque);
+  glDisable(GL_CULL_FACE);
   if (r.style.floor) {
     const Eigen::Matrix4f I = Eigen::Matrix4f::Identity();
     const Eigen::Matrix3f I3 = Eigen::Matrix3f::Identity();
@@ -429,12 +437,14 @@ void Renderer::Render(const std::vector<Eigen::Isometry3d>& X_WB, const Camera& 
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
     draw_items(r.translucent);
+    glDisable(GL_CULL_FACE);
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
   }
 
   // Overlays on top of the scene.
   glDisable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);  // the arrow's primitives are closed
   glUseProgram(r.flat);
   glLineWidth(r.line_width);
   auto draw_path = [&](const GpuPath& p, int points, const Rgb& color) {
@@ -464,6 +474,7 @@ void Renderer::Render(const std::vector<Eigen::Isometry3d>& X_WB, const Camera& 
     r.DrawFlat(r.arrow_head, VP * A.matrix(), kArrowColor);
   }
   glBindVertexArray(0);
+  glDisable(GL_CULL_FACE);
 
   if (r.samples > 0) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo_ms);

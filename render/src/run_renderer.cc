@@ -134,19 +134,10 @@ RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
   Renderer renderer(CreateOffscreenContext(), run.scene, o.width, o.height, style);
   summary.renderer = renderer.Description();
 
-  // Paths: the nominal one over the window, the shaped one growing with time.
+  // Paths: the nominal one over the whole recording, the shaped one growing with time.
   const OverlaySeries& series = run.series;
   const bool has_series = !series.empty();
-  std::size_t row_from = 0, row_to = 0;
-  if (has_series) {
-    row_from = series.Nearest(from);
-    row_to = series.Nearest(to);
-    std::vector<Eigen::Vector3d> sn(series.sn_W.begin() + static_cast<std::ptrdiff_t>(row_from),
-                                    series.sn_W.begin() + static_cast<std::ptrdiff_t>(row_to) + 1);
-    std::vector<Eigen::Vector3d> sd(series.sd_W.begin() + static_cast<std::ptrdiff_t>(row_from),
-                                    series.sd_W.begin() + static_cast<std::ptrdiff_t>(row_to) + 1);
-    renderer.SetPaths(sn, sd);
-  }
+  if (has_series) renderer.SetPaths(series.sn_W, series.sd_W);
 
   std::vector<Eigen::Isometry3d> X_WB(static_cast<std::size_t>(run.poses.n_bodies),
                                       Eigen::Isometry3d::Identity());
@@ -161,8 +152,8 @@ RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
     bool latched = false;
     if (has_series) {
       const std::size_t row = series.Nearest(t);
-      overlay.nominal_points = static_cast<int>(row_to - row_from + 1);
-      overlay.shaped_points = static_cast<int>(row - row_from + 1);
+      overlay.nominal_points = static_cast<int>(series.t.size());
+      overlay.shaped_points = static_cast<int>(row + 1);
       overlay.F_W = series.F_W[row];
       force = overlay.F_W.norm();
       latched = series.latched[row];

@@ -41,7 +41,8 @@ PixelProjection ProjectToPixel(const Camera& camera, int width, int height, cons
 //   side    looks along +x at the scene centre, from slightly above (motion along y is across the view)
 //   top     looks down -z at the scene centre, image up = world +x
 //   closeup looks at the fingertip's path from (-1, 0.3, 0.4), framing it with a 0.15 m margin
-// The distance is chosen so that the box's bounding sphere fits the narrower field of view.
+// The distance is r / tan(half the narrower field of view), r = half the box diagonal + a margin
+// (0.1 m for side/top, 0.15 m for closeup).
 std::optional<Camera> PresetCamera(const std::string& name, const Eigen::AlignedBox3d& scene_box,
                                    const Eigen::AlignedBox3d& focus_box, double aspect);
 

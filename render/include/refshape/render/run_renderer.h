@@ -4,8 +4,8 @@
 // while t_k <= to (+1e-9 s); i.e. floor((to - from) * fps * slow_motion + 1e-9) + 1 frames
 // (slow_motion X: video time = X * sim time, so X = 4 plays a 1 s run in 4 s).
 // Poses: interpolated at t_k (PoseTrack::Interpolate). Overlays: the timeseries row nearest to t_k
-// gives the force and the latched flag; the nominal path is drawn whole (over [from, to]), the
-// shaped path up to t_k. Text line (top left): "t = 1.234 s  |F| = 0.52 N  strategy shaper
+// gives the force and the latched flag; the nominal path is drawn whole (the whole recording), the
+// shaped path from the start of the recording up to t_k. Text line (top left): "t = 1.234 s  |F| = 0.52 N  strategy shaper
 // latched yes  arrow 2 cm/N" (and "slow-motion 4x" when X != 1).
 #pragma once
 
