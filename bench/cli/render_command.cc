@@ -42,6 +42,8 @@ CLI::App* AddRenderSubcommand(CLI::App& app, RenderCommandOptions* o) {
       ->capture_default_str();
   sub->add_option("--force-scale", o->force_scale, "Force arrow length per newton [m/N]")
       ->capture_default_str();
+  sub->add_option("--msaa", o->msaa, "Multisample antialiasing samples (0 = off, faster)")
+      ->capture_default_str();
   sub->add_option("--ffmpeg", o->ffmpeg, "The ffmpeg program")->capture_default_str();
   return sub;
 }
@@ -59,6 +61,9 @@ int RunRenderCommand(const RenderCommandOptions& o) {
   r.slow_motion = o.slow_motion;
   r.force_scale = o.force_scale;
   r.ffmpeg = o.ffmpeg;
+  if (o.msaa < 0 || o.msaa > 16)
+    throw sim::InputError({}, "--msaa", std::to_string(o.msaa), "is out of range", "0 (off) to 16 samples");
+  r.msaa_samples = o.msaa;
   const render::RenderRunSummary s = render::RenderRecordedRun(r);
   for (const std::string& w : s.warnings) std::cerr << "refshape render: warning: " << w << "\n";
   std::fprintf(stderr, "refshape render: %d frames (t = %.3f..%.3f s) %dx%d in %.2f s (%.1f frames/s) -> %s%s%s\n",

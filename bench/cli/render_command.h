@@ -1,5 +1,6 @@
 // `refshape render RUN_DIR --out FILE.mp4 [--frames DIR] [--size WxH] [--fps N]
-//  [--camera NAME|POSE] [--from T --to T] [--slow-motion X] [--force-scale M_PER_N]`
+//  [--camera NAME|POSE] [--from T --to T] [--slow-motion X] [--force-scale M_PER_N] [--msaa S]
+//  [--ffmpeg PROGRAM]`
 // Renders a recorded run (render/README.md describes the run folder); never re-simulates.
 //
 // Wiring in main.cc:
@@ -31,6 +32,7 @@ struct RenderCommandOptions {
   std::optional<double> from, to;  // sim time [s]
   double slow_motion = 1.0;        // video time = slow_motion * sim time
   double force_scale = 0.02;       // force arrow length per newton [m/N]
+  int msaa = 4;                    // multisampling (0 = off: about twice as fast on llvmpipe)
   std::string ffmpeg = "ffmpeg";   // the encoder program (name on PATH or path)
 };
 

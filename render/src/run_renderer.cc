@@ -110,6 +110,13 @@ RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
   const Camera camera = CameraFromSpec(o.camera, scene_box, focus_box,
                                        static_cast<double>(o.width) / o.height);
 
+  // The renderer first: an unreadable mesh fails before any output exists.
+  RenderStyle style;
+  style.msaa_samples = o.msaa_samples;
+  style.force_scale = o.force_scale;
+  Renderer renderer(CreateOffscreenContext(), run.scene, o.width, o.height, style);
+  summary.renderer = renderer.Description();
+
   // Outputs are checked (and ffmpeg started) before the first frame is rendered.
   if (!o.frames_dir.empty()) {
     std::error_code ec;
@@ -128,11 +135,6 @@ RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
     video = std::make_unique<VideoWriter>(o.out_mp4, vs);
   }
 
-  RenderStyle style;
-  style.msaa_samples = o.msaa_samples;
-  style.force_scale = o.force_scale;
-  Renderer renderer(CreateOffscreenContext(), run.scene, o.width, o.height, style);
-  summary.renderer = renderer.Description();
 
   // Paths: the nominal one over the whole recording, the shaped one growing with time.
   const OverlaySeries& series = run.series;

@@ -1,6 +1,8 @@
 // End to end: a synthetic run folder -> MP4 (checked with ffprobe) and PNG frames; the errors.
 #include "refshape/render/run_renderer.h"
 
+#include <CLI/CLI.hpp>
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -201,6 +203,34 @@ TEST(RenderCommand, RunsFromCommandOptionsAndRejectsABadSize) {
   EXPECT_EQ(ReadPng(dir / "frames" / "frame_000003.png").width, 96);
   o.size = "96by64";
   EXPECT_THROW(cli::RunRenderCommand(o), sim::InputError);
+}
+
+}  // namespace
+}  // namespace refshape::render
+
+namespace refshape::render {
+namespace {
+
+TEST(RenderCommand, ParsesEveryOption) {
+  CLI::App app;
+  cli::RenderCommandOptions o;
+  CLI::App* sub = cli::AddRenderSubcommand(app, &o);
+  const char* argv[] = {"refshape", "render", "RUN", "--out", "x.mp4", "--frames", "F",
+                        "--size", "640x480", "--fps", "25", "--camera", "top", "--from", "0.5",
+                        "--to", "1.5", "--slow-motion", "4", "--force-scale", "0.05", "--msaa", "0"};
+  app.parse(static_cast<int>(std::size(argv)), argv);
+  EXPECT_TRUE(sub->parsed());
+  EXPECT_EQ(o.run_dir, "RUN");
+  EXPECT_EQ(o.out, "x.mp4");
+  EXPECT_EQ(o.frames, "F");
+  EXPECT_EQ(o.size, "640x480");
+  EXPECT_EQ(o.fps, 25.0);
+  EXPECT_EQ(o.camera, "top");
+  EXPECT_EQ(o.from, 0.5);
+  EXPECT_EQ(o.to, 1.5);
+  EXPECT_EQ(o.slow_motion, 4.0);
+  EXPECT_EQ(o.force_scale, 0.05);
+  EXPECT_EQ(o.msaa, 0);
 }
 
 }  // namespace
