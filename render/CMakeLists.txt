@@ -7,7 +7,6 @@ add_library(refshape_render
   src/image.cc
   src/text.cc
   src/mesh.cc
-  src/gl_context_osmesa.cc
   src/renderer.cc
   src/video_writer.cc
   src/run_renderer.cc)
@@ -15,4 +14,13 @@ add_library(refshape::render ALIAS refshape_render)
 target_include_directories(refshape_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(refshape_render
   PUBLIC refshape::sim Eigen3::Eigen
-  PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG assimp::assimp refshape::warnings)
+  PRIVATE PkgConfig::LIBPNG assimp::assimp refshape::warnings)
+
+# The GL context backend (see gl_context.h). Exactly one is linked: both libraries export gl*.
+if(REFSHAPE_GL_BACKEND STREQUAL "egl")
+  target_sources(refshape_render PRIVATE src/gl_context_egl.cc)
+  target_link_libraries(refshape_render PRIVATE OpenGL::EGL OpenGL::OpenGL)
+else()
+  target_sources(refshape_render PRIVATE src/gl_context_osmesa.cc)
+  target_link_libraries(refshape_render PRIVATE PkgConfig::OSMESA)
+endif()

@@ -11,6 +11,7 @@ PACKAGES=(
   liborocos-kdl-dev             # the embedded controller's own kinematics/dynamics model
   libassimp-dev                 # mesh loading (sim collision meshes, render visuals)
   libosmesa6-dev libgl-dev      # offscreen OpenGL
+  libegl-dev libopengl-dev      # render/'s EGL surfaceless context (REFSHAPE_GL_BACKEND=egl; Mesa >= 25.1 has no OSMesa)
   libyaml-cpp-dev               # scenario / params files
   libcli11-dev                  # command line
   libpng-dev                    # PNG frames

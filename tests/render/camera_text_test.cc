@@ -76,3 +76,33 @@ TEST(Text, GlyphsDrawTheirInkScaled) {
 
 }  // namespace
 }  // namespace refshape::render
+
+namespace refshape::render {
+namespace {
+
+TEST(Png, RoundTripIsLosslessAndAtomic) {
+  Image img(37, 21);  // odd sizes: PNG frames need not be even
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      std::uint8_t* p = img.Pixel(x, y);
+      p[0] = static_cast<std::uint8_t>(7 * x);
+      p[1] = static_cast<std::uint8_t>(11 * y);
+      p[2] = static_cast<std::uint8_t>(x * y);
+      p[3] = 255;
+    }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "refshape_png_roundtrip";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  WritePng(dir / "a.png", img, 1);
+  const Image back = ReadPng(dir / "a.png");
+  EXPECT_EQ(back.width, 37);
+  EXPECT_EQ(back.height, 21);
+  EXPECT_EQ(back.rgba, img.rgba);
+  // Only the finished file is there; a folder that does not exist is an input error.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  EXPECT_THROW(WritePng(dir / "no" / "b.png", img, 1), sim::InputError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace refshape::render

@@ -99,6 +99,16 @@ TEST_F(RendererTest, BodyPixelsSitWhereTheCameraProjectsTheBodyCentre) {
   }
 }
 
+TEST_F(RendererTest, SamePoseGivesTheSameImage) {
+  const Camera cam = TestCamera();
+  Image a, b;
+  renderer_->Render({At({0.1, 0.0, 0.45})}, cam, FrameOverlay{}, &a);
+  renderer_->Render({At({-0.2, 0.1, 0.3})}, cam, FrameOverlay{}, &b);
+  EXPECT_NE(a.rgba, b.rgba);
+  renderer_->Render({At({0.1, 0.0, 0.45})}, cam, FrameOverlay{}, &b);
+  EXPECT_EQ(a.rgba, b.rgba);  // reproducible frames: same recording, same video
+}
+
 TEST_F(RendererTest, LightingShowsShape) {
   // A lit sphere is not flat: its red channel varies strongly across the disc.
   const Camera cam = TestCamera();

@@ -22,10 +22,13 @@ class GlContext {
   virtual std::string Description() const = 0;
 };
 
-// An OpenGL 3.3 core context on OSMesa (llvmpipe). Throws std::runtime_error if it cannot be made.
-std::unique_ptr<GlContext> CreateOsMesaContext();
-
-// The default offscreen context of this build (OSMesa today).
+// The offscreen context of this build: OSMesa by default, EGL surfaceless when configured with
+// -DREFSHAPE_GL_BACKEND=egl. Throws std::runtime_error if it cannot be made.
 std::unique_ptr<GlContext> CreateOffscreenContext();
+
+// The backends; only the one selected at configure time is compiled and linked (each brings its own
+// gl* entry points: libOSMesa, or libOpenGL through glvnd), so call CreateOffscreenContext().
+std::unique_ptr<GlContext> CreateOsMesaContext();  // OpenGL 3.3 core on OSMesa (llvmpipe)
+std::unique_ptr<GlContext> CreateEglContext();     // OpenGL 3.3 core, EGL_MESA_platform_surfaceless
 
 }  // namespace refshape::render
