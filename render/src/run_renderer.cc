@@ -83,7 +83,7 @@ RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
     throw InputError({}, "--slow-motion", FormatNumber(o.slow_motion), "is out of range",
                      "(0, 1000] (video seconds per simulated second)");
   if (!(o.force_scale > 0.0 && o.force_scale <= 10.0))
-    throw InputError({}, "force scale", FormatNumber(o.force_scale), "is out of range", "(0, 10] m/N");
+    throw InputError({}, "--force-scale", FormatNumber(o.force_scale), "is out of range", "(0, 10] m/N");
 
   RenderRunSummary summary;
   const RecordedRun run = LoadRecordedRun(o.run_dir);
@@ -134,7 +134,6 @@ RenderRunSummary RenderRecordedRun(const RenderRunOptions& o) {
     vs.ffmpeg = o.ffmpeg;
     video = std::make_unique<VideoWriter>(o.out_mp4, vs);
   }
-
 
   // Paths: the nominal one over the whole recording, the shaped one growing with time.
   const OverlaySeries& series = run.series;
