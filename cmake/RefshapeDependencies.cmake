@@ -25,3 +25,17 @@ find_package(assimp REQUIRED)
 # The embedded controller's own robot model: Orocos KDL 1.5 (Debian liborocos-kdl-dev; kdl_parser is
 # not used, it drags in ROS: robot_model.cc converts a RobotDescription to a KDL::Tree itself).
 pkg_check_modules(OROCOS_KDL REQUIRED IMPORTED_TARGET orocos-kdl>=1.5)
+# render/: an offscreen GL context -- OSMesa (default; its library also exports the gl* entry points)
+# or EGL surfaceless (libegl-dev + libopengl via glvnd; for Mesa >= 25.1, which dropped OSMesa) --
+# plus libpng and assimp.
+set(REFSHAPE_GL_BACKEND "osmesa" CACHE STRING "Offscreen GL context for render/: osmesa or egl")
+set_property(CACHE REFSHAPE_GL_BACKEND PROPERTY STRINGS osmesa egl)
+if(REFSHAPE_GL_BACKEND STREQUAL "egl")
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+elseif(REFSHAPE_GL_BACKEND STREQUAL "osmesa")
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+else()
+  message(FATAL_ERROR "REFSHAPE_GL_BACKEND must be osmesa or egl, not '${REFSHAPE_GL_BACKEND}'")
+endif()
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+find_package(assimp REQUIRED)

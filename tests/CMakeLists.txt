@@ -81,3 +81,8 @@ add_dependencies(bench_sweep_tests sweep_fake_runner sweep_driver)
 target_compile_definitions(bench_sweep_tests PRIVATE
   SWEEP_FAKE_RUNNER="$<TARGET_FILE:sweep_fake_runner>"
   SWEEP_DRIVER="$<TARGET_FILE:sweep_driver>")
+
+refshape_add_test(render_tests
+  SOURCES render/synthetic_run.cc render/recorded_run_test.cc render/camera_text_test.cc
+          render/renderer_test.cc render/run_renderer_test.cc render/sim_run_folder_test.cc
+  LIBS refshape::render refshape::render_command)

@@ -7,3 +7,7 @@ add_executable(bench_controller_model controller_model_bench.cc)
 target_include_directories(bench_controller_model PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_controller_model PRIVATE refshape::sim benchmark::benchmark refshape::warnings)
 set_target_properties(bench_controller_model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Rendering: frames per second of render (+ MP4 encode / PNG) at 640x480 and 1280x720.
+add_executable(bench_render render_bench.cc)
+target_link_libraries(bench_render PRIVATE refshape::render refshape::warnings)
+set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
