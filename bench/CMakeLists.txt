@@ -11,16 +11,13 @@ add_library(refshape_bench
   sweep/sweep_spec.cc
   sweep/run_summary.cc
   sweep/child_process.cc
-  sweep/sweep_command.cc)
+  sweep/sweep_command.cc
+  reproduce/report.cc)
 add_library(refshape::bench ALIAS refshape_bench)
 target_include_directories(refshape_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})  # "sweep/sweep_command.h"
 target_link_libraries(refshape_bench PUBLIC refshape::sim PRIVATE refshape::warnings)
 
-add_executable(refshape cli/main.cc cli/commands.cc)
-target_include_directories(refshape PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-add_dependencies(refshape refshape_version)
-target_link_libraries(refshape PRIVATE refshape::sim CLI11::CLI11 refshape::warnings)
-set_target_properties(refshape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 
 if(REFSHAPE_BUILD_BENCH)
   add_subdirectory(perf)
@@ -33,3 +30,10 @@ add_library(refshape::render_command ALIAS refshape_render_command)
 target_include_directories(refshape_render_command PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(refshape_render_command
   PUBLIC refshape::render refshape::sim CLI11::CLI11 PRIVATE refshape::warnings)
+
+add_executable(refshape cli/main.cc cli/commands.cc)
+target_include_directories(refshape PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(refshape refshape_version)
+target_link_libraries(refshape PRIVATE refshape::bench refshape::render_command refshape::sim CLI11::CLI11
+                                       refshape::warnings)
+set_target_properties(refshape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -26,4 +26,13 @@ struct ValidateArgs {
 };
 int Validate(const ValidateArgs& args);
 
+struct ReproduceArgs {
+  std::string out;  // default: reproduce
+  int jobs = 0;     // 0 = the machine's cores
+  bool no_video = false;
+};
+// Runs the paper suite (scenarios/paper/*.yaml) as resumable sweeps, writes the figure data, the
+// figures (matplotlib, if available), report.md and a short video of the 0.3 m/s human contact.
+int Reproduce(const ReproduceArgs& args);
+
 }  // namespace refshape::cli

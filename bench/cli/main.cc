@@ -7,6 +7,8 @@
 #include <string>
 
 #include "commands.h"
+#include "render_command.h"
+#include "sweep/sweep_command.h"
 #include "refshape/sim/io/input_error.h"
 #include "version.h"
 
@@ -38,6 +40,25 @@ int main(int argc, char** argv) {
   run->add_option("--set", run_args.sets, "Override a scenario key: key.path=VALUE (YAML flow value)");
   run->add_option("--out", run_args.out, "Output folder (default: runs/<scenario name>)");
 
+  refshape::bench::SweepCommandOptions sweep_args;
+  CLI::App* sweep = app.add_subcommand("sweep", "Run a parameter sweep in parallel, resumable");
+  sweep->add_option("sweep", sweep_args.sweep_file, "Sweep YAML (base scenario + axes)")->required();
+  sweep->add_option("--jobs", sweep_args.jobs, "Parallel runs (default: the machine's cores)")
+      ->check(CLI::Range(0, 1024));
+  sweep->add_option("--out", sweep_args.out, "Output folder (default: sweeps/<sweep name>)");
+  sweep->add_flag("--yes", sweep_args.yes, "Allow more runs than the sweep's runs_limit");
+
+  refshape::cli::RenderCommandOptions render_args;
+  CLI::App* render = refshape::cli::AddRenderSubcommand(app, &render_args);
+
+  refshape::cli::ReproduceArgs reproduce_args;
+  CLI::App* reproduce = app.add_subcommand(
+      "reproduce", "Reproduce the paper's Figs. 4-6, the strategy comparison and the report");
+  reproduce->add_option("--out", reproduce_args.out, "Output folder (default: reproduce)");
+  reproduce->add_option("--jobs", reproduce_args.jobs, "Parallel runs (default: the machine's cores)")
+      ->check(CLI::Range(0, 1024));
+  reproduce->add_flag("--no-video", reproduce_args.no_video, "Skip the human-contact video");
+
   refshape::cli::ValidateArgs validate_args;
   CLI::App* validate = app.add_subcommand("validate", "Parse and check a scenario; run nothing");
   validate->add_option("file", validate_args.file, "Scenario YAML")->required();
@@ -62,6 +83,9 @@ int main(int argc, char** argv) {
     if (*shape) return refshape::cli::Shape(shape_args);
     if (*run) return refshape::cli::Run(run_args);
     if (*validate) return refshape::cli::Validate(validate_args);
+    if (*sweep) return refshape::bench::RunSweepCommand(sweep_args);
+    if (*render) return refshape::cli::RunRenderCommand(render_args);
+    if (*reproduce) return refshape::cli::Reproduce(reproduce_args);
     std::cerr << "refshape: usage error: no subcommand given (see refshape --help)\n";
     return kExitBadInput;
   } catch (const refshape::sim::InputError& e) {

@@ -1,0 +1,55 @@
+// The paper-reproduction report (`refshape reproduce`): reads the suite's sweep summaries and the
+// human-contact runs, writes the figure data (CSV), evaluates every claim of the paper against our
+// numbers (PASS/FAIL with the measure used) and writes report.md.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace refshape::bench {
+
+// A CSV table of text cells (header + rows), with RFC 4180 quoting.
+struct TextTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Column(const std::string& name) const;  // -1 if absent
+  // The numeric value of a cell; NaN if empty or not a number.
+  double Number(std::size_t row, const std::string& column) const;
+  const std::string& Text(std::size_t row, const std::string& column) const;
+};
+TextTable ReadTextCsv(const std::filesystem::path& path);
+
+// Spearman's rank correlation of two equally long series (ties get their mean rank); NaN pairs are
+// dropped; NaN if fewer than 3 pairs remain.
+double Spearman(const std::vector<double>& a, const std::vector<double>& b);
+
+struct ParetoPoint {
+  double k = 0, ko = 0, force = 0, displacement = 0;
+  bool on_front = false;
+};
+// Marks the non-dominated points (both objectives minimised) and returns the index of the knee: the
+// front point farthest from the line through the front's two extremes, both objectives normalised to
+// [0, 1] over the front. -1 if there is no front.
+int MarkParetoFront(std::vector<ParetoPoint>& points);
+
+struct Claim {
+  std::string figure;    // "Fig. 4", ...
+  std::string claim;     // the paper's words
+  std::string ours;      // our value(s)
+  std::string measure;   // how it was computed
+  bool pass = false;
+};
+
+struct ReportInputs {
+  std::filesystem::path out;  // the reproduce folder (holds fig4/, fig5/, fig6/, strategies/, pareto/)
+  std::string tool_version;
+  double wall_time = 0.0;
+  std::vector<std::pair<std::string, double>> stage_times;  // name, seconds
+};
+
+// Writes fig4.csv, fig5.csv, fig6_<v>.csv, strategies.csv, pareto.csv and report.md in `out`;
+// returns the claims (for the exit status and tests).
+std::vector<Claim> WriteReport(const ReportInputs& in);
+
+}  // namespace refshape::bench

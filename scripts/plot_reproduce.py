@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""Figures of `refshape reproduce` from the CSVs it wrote: fig4, fig5, fig6, strategies, pareto as
+PNG and SVG. Usage: plot_reproduce.py OUT_DIR. Needs matplotlib (Debian: python3-matplotlib, for
+/usr/bin/python3)."""
+import csv
+import math
+import os
+import sys
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    sys.exit("plot_reproduce.py: matplotlib is missing (Debian: apt-get install python3-matplotlib)")
+
+
+def read(path):
+    with open(path, newline="") as fp:
+        return list(csv.DictReader(fp))
+
+
+def num(s):
+    try:
+        v = float(s)
+        return v if math.isfinite(v) else float("nan")
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, name + "." + ext), dpi=130)
+    plt.close(fig)
+
+
+def sweep_figure(out, name, param, title, mark):
+    rows = read(os.path.join(out, name + ".csv"))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for v, style in (("0.1", "o-"), ("0.2", "s-")):
+        sel = sorted((num(r[param]), num(r["peak_force_any_axis"]), num(r["after_contact_displacement"]))
+                     for r in rows if abs(num(r["contact_velocity"]) - float(v)) < 1e-9)
+        if not sel:
+            continue
+        xs = [s[0] for s in sel]
+        a1.plot(xs, [s[1] for s in sel], style, label="%s m/s" % v)
+        a2.plot(xs, [1000 * s[2] for s in sel], style, label="%s m/s" % v)
+    for a, ylabel in ((a1, "peak contact force, any axis (N)"), (a2, "after-contact displacement (mm)")):
+        a.set_xscale("log")
+        a.set_xlabel(param + (" (N s/m)" if param == "k" else " (1/(N s))"))
+        a.set_ylabel(ylabel)
+        a.axvline(mark, color="grey", ls=":", label="paper's choice %s = 50" % param)
+        a.grid(True, which="both", alpha=0.3)
+        a.legend()
+    fig.suptitle(title)
+    save(fig, out, name)
+
+
+def fig6(out):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
+    for a, (v, peak) in zip(axes, (("0.1", 0.76), ("0.3", 1.64))):
+        path = os.path.join(out, "fig6_%s.csv" % v)
+        if not os.path.exists(path):
+            continue
+        rows = read(path)
+        t = [num(r["t_since_contact"]) for r in rows]
+        for col, lab in (("ft_x", "F_x"), ("ft_y", "F_y"), ("ft_z", "F_z"), ("ft_norm", "|F|")):
+            a.plot(t, [num(r[col]) for r in rows], label=lab, lw=1.5 if col == "ft_norm" else 1)
+        a.axhline(peak, color="k", ls="--", lw=0.8, label="paper: max %.2f N" % peak)
+        a.axhline(-peak, color="k", ls="--", lw=0.8)
+        a.set_xlabel("time since first touch (s)")
+        a.set_ylabel("contact force on the fingertip (N)")
+        a.set_title("human forearm, %s m/s, k = ko = 50, fth = 0.5 N" % v)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    save(fig, out, "fig6")
+
+
+def strategies(out):
+    rows = read(os.path.join(out, "strategies.csv"))
+    names = []
+    for r in rows:
+        if r["strategy"] not in names:
+            names.append(r["strategy"])
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7))
+    for col, (obstacle, label) in enumerate((("box", "wooden surface"), ("forearm", "forearm"))):
+        for row, (metric, ylabel, scale) in enumerate((("peak_force", "peak force (N)", 1.0),
+                                                       ("after_contact_displacement", "after-contact displacement (mm)", 1000.0))):
+            a = axes[row][col]
+            width = 0.25
+            for i, v in enumerate(("0.1", "0.2", "0.3")):
+                ys = []
+                for n in names:
+                    m = [num(r[metric]) * scale for r in rows
+                         if r["obstacle"] == obstacle and r["strategy"] == n and abs(num(r["contact_velocity"]) - float(v)) < 1e-9]
+                    ys.append(m[0] if m else float("nan"))
+                a.bar([j + (i - 1) * width for j in range(len(names))], ys, width, label="%s m/s" % v)
+            a.set_xticks(range(len(names)))
+            a.set_xticklabels(names, rotation=30)
+            a.set_yscale("log")
+            a.set_ylabel(ylabel)
+            a.set_title(label)
+            a.grid(True, axis="y", alpha=0.3)
+            a.legend(fontsize=8)
+    save(fig, out, "strategies")
+
+
+def pareto(out):
+    rows = read(os.path.join(out, "pareto.csv"))
+    fig, a = plt.subplots(figsize=(6.5, 5))
+    f = [num(r["peak_force_any_axis"]) for r in rows]
+    d = [1000 * num(r["after_contact_displacement"]) for r in rows]
+    sc = a.scatter(d, f, c=[math.log10(num(r["k"])) for r in rows], cmap="viridis", s=25, label="(k, ko) grid")
+    fig.colorbar(sc, label="log10 k")
+    front = sorted((dd, ff) for dd, ff, r in zip(d, f, rows) if r["on_front"] == "1")
+    if front:
+        a.plot([p[0] for p in front], [p[1] for p in front], "k-", lw=1, label="Pareto front")
+    for dd, ff, r in zip(d, f, rows):
+        if abs(num(r["k"]) - 50) < 1e-9 and abs(num(r["ko"]) - 50) < 1e-9:
+            a.plot(dd, ff, "r*", ms=14, label="paper: k = ko = 50")
+        if r["knee"] == "1":
+            a.plot(dd, ff, "o", mfc="none", mec="orange", ms=14, label="knee (k=%s, ko=%s)" % (r["k"][:5], r["ko"][:5]))
+    a.set_xlabel("after-contact displacement (mm)")
+    a.set_ylabel("peak contact force, any axis (N)")
+    a.set_title("wooden surface, 0.1 m/s")
+    a.grid(True, alpha=0.3)
+    a.legend(fontsize=8)
+    save(fig, out, "pareto")
+
+
+def main():
+    out = sys.argv[1]
+    sweep_figure(out, "fig4", "k", "Fig. 4: sensitivity to k (ko = 50), wooden surface", 50)
+    sweep_figure(out, "fig5", "ko", "Fig. 5: sensitivity to ko (k = 50), wooden surface", 50)
+    fig6(out)
+    strategies(out)
+    pareto(out)
+
+
+if __name__ == "__main__":
+    main()
