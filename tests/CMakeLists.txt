@@ -63,7 +63,7 @@ refshape_add_test(sim_model_alloc_tests
 
 # The whole simulated robot on the shipped model and scenarios: the physics validation of issue 3.
 refshape_add_test(sim_validation_tests
-  SOURCES sim/simulation_test.cc
+  SOURCES sim/simulation_test.cc sim/lump_test.cc
   LIBS refshape::sim)
 
 # The sweep engine, against a fake `refshape run` (tests/bench/fake_runner.cc) so that it needs no

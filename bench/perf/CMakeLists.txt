@@ -11,3 +11,9 @@ set_target_properties(bench_controller_model PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 add_executable(bench_render render_bench.cc)
 target_link_libraries(bench_render PRIVATE refshape::render refshape::warnings)
 set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# A full control tick of the shipped robot in contact vs a bare Plant::Step of the same world.
+add_executable(bench_tick tick_bench.cc)
+target_compile_definitions(bench_tick PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_tick PRIVATE refshape::sim refshape::warnings)
+set_target_properties(bench_tick PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -41,6 +41,8 @@ struct Simulation::Impl {
   Scenario scenario;
   RobotProfile profile;
   RobotDescription description;
+  RobotDescription model_description;  // lumped (see LumpFixedLinks): what the controller's model knows
+  int model_controlled_link = -1;
   std::optional<Plant> plant;
   std::optional<RobotModel> model;  // the controller's own model
   std::optional<EmbeddedController> controller;
@@ -136,18 +138,22 @@ void Simulation::Impl::Setup() {
     obstacle = plant->AddForearmProxy(c);
   }
 
+  // The controller's model: the same robot with the rigid (frozen) hand lumped into the flange link,
+  // keeping the controlled point's frame: identical dynamics, a third of the tree.
+  model_description = LumpFixedLinks(description, {profile.controlled_link});
+  model_controlled_link = model_description.LinkIndex(profile.controlled_link);
   RobotModelOptions options;
   options.X_WB = profile.X_WB;
   options.gravity_W = Eigen::Vector3d(0, 0, -s.physics.gravity);
   options.mismatch.mass_scale = s.controller.model_mass_scale;
-  model.emplace(description, options);
+  model.emplace(model_description, options);
 
   const int n = facts.num_dofs;
   Eigen::VectorXd q_home(n);
   for (int i = 0; i < n; ++i) q_home[i] = profile.home.at(profile.arm_joints[static_cast<std::size_t>(i)]);
 
   DifferentialIkConfig ik_config;
-  ik_config.link_index = controlled_link;
+  ik_config.link_index = model_controlled_link;
   ik_config.p_LP = profile.controlled_offset;
   ik_config.q_home = q_home;
   ik_config.dt = s.physics.dt;
@@ -165,7 +171,7 @@ void Simulation::Impl::Setup() {
                      "is unreachable for " + profile.file.filename().string() + " (the closest the "
                      "controlled point gets is " + Fmt(error) + " m away)",
                      "a point in the robot's workspace, e.g. near its home point " +
-                         Vec(model->PointPosition(q_home, controlled_link, profile.controlled_offset)));
+                         Vec(model->PointPosition(q_home, model_controlled_link, profile.controlled_offset)));
   {
     Eigen::VectorXd q = q_start;
     for (int k = 1; k <= 20; ++k) {
@@ -209,10 +215,10 @@ Eigen::VectorXd Simulation::Impl::SolveStatic(const Eigen::VectorXd& q0, const E
   for (int it = 0; it < 2000; ++it) {
     ik->Step(p);
     const Eigen::Vector3d e =
-        p - model->PointPosition(ik->q_ref(), controlled_link, profile.controlled_offset);
+        p - model->PointPosition(ik->q_ref(), model_controlled_link, profile.controlled_offset);
     if (e.norm() < 1e-9) break;
   }
-  *error = (p - model->PointPosition(ik->q_ref(), controlled_link, profile.controlled_offset)).norm();
+  *error = (p - model->PointPosition(ik->q_ref(), model_controlled_link, profile.controlled_offset)).norm();
   return ik->q_ref();
 }
 
@@ -326,7 +332,7 @@ SimulationResult Simulation::Run() {
       } else if (s.strategy.type == "float" || since < s.strategy.reflex.push_time) {
         m.controller->SetMode(ControlMode::kGravityCompensation);
         if (s.strategy.type == "reflex") {
-          m.model->PointJacobian(q, m.controlled_link, m.profile.controlled_offset, J);
+          m.model->PointJacobian(q, m.model_controlled_link, m.profile.controlled_offset, J);
           tau_extra.noalias() = s.strategy.reflex.gain * (J.transpose() * k.f_meas);
         }
         k.sd = k.s;  // no reference while floating: record where the point is
@@ -372,7 +378,10 @@ SimulationResult Simulation::Run() {
 
     // step
     m.plant->SetJointTorques(tau);
+    const auto step_start = std::chrono::steady_clock::now();
     m.plant->Step();
+    result.physics_time +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
     ++ticks_done;
     if (m.probe) m.probe(i, t);
 

@@ -71,4 +71,12 @@ struct RobotDescription {
   std::vector<int> MovableJoints() const;
 };
 
+// The same robot with every link on a FIXED joint merged into its parent (masses, centres of mass and
+// inertias combined exactly, parallel-axis theorem), except the root and the links named in `keep`,
+// which stay as frames (with their own mass). Movable joints, their order and limits are unchanged,
+// so the dynamics (G(q), H(q)) and the kept frames' kinematics are those of the original. Visuals,
+// collisions and mimic data of merged links are dropped: this is for the controller's model (a frozen
+// hand becomes part of the flange link), not for the plant or rendering.
+RobotDescription LumpFixedLinks(const RobotDescription& description, const std::vector<std::string>& keep);
+
 }  // namespace refshape::sim

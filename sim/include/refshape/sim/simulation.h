@@ -28,6 +28,7 @@ struct SimulationResult {
   RunMetrics metrics{};
   std::string status = "ok";  // "ok" or "diverged: <reason>"
   double wall_time = 0.0;     // of Run() [s]
+  double physics_time = 0.0;  // of that, inside Plant::Step [s] (the bare physics of the same world)
   double simulated_time = 0.0;
   bool ok() const { return status == "ok"; }
 };
