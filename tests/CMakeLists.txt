@@ -43,4 +43,5 @@ add_test(NAME replay_matches_independent_reference
 refshape_add_test(render_tests
   SOURCES render/synthetic_run.cc render/recorded_run_test.cc render/camera_text_test.cc
           render/renderer_test.cc render/run_renderer_test.cc render/sim_run_folder_test.cc
+          render/lsan_suppressions.cc
   LIBS refshape::render refshape::render_command)
