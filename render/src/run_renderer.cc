@@ -28,24 +28,30 @@ std::string Fixed(double v, int digits) {
   return buf;
 }
 
-// Every body origin and the sensor origin over the recorded frames inside [from, to].
+// Every body origin and the sensor origin over [from, to]: the recorded frames inside it plus the
+// interpolated poses at both ends (a short window may hold no recorded frame at all).
 void Bounds(const RecordedRun& run, double from, double to, Eigen::AlignedBox3d* scene,
             Eigen::AlignedBox3d* focus) {
   scene->setEmpty();
   focus->setEmpty();
   const PoseTrack& p = run.poses;
+  auto add = [&](int b, const Eigen::Vector3d& x) {
+    scene->extend(x);
+    if (b == run.scene.sensor_body) focus->extend(x);
+  };
   for (int f = 0; f < p.frames(); ++f) {
-    const bool inside = p.t[static_cast<std::size_t>(f)] >= from - 1e-9 &&
-                        p.t[static_cast<std::size_t>(f)] <= to + 1e-9;
-    if (!inside && p.frames() > 1) continue;
+    const double t = p.t[static_cast<std::size_t>(f)];
+    if (t < from || t > to) continue;
     for (int b = 0; b < p.n_bodies; ++b) {
       const double* v = &p.values[(static_cast<std::size_t>(f) * p.n_bodies + b) * 7];
-      const Eigen::Vector3d x(v[0], v[1], v[2]);
-      scene->extend(x);
-      if (b == run.scene.sensor_body) focus->extend(x);
+      add(b, Eigen::Vector3d(v[0], v[1], v[2]));
     }
   }
-  if (scene->isEmpty()) scene->extend(Eigen::Vector3d::Zero());
+  std::vector<Eigen::Isometry3d> X(static_cast<std::size_t>(p.n_bodies));
+  for (const double t : {from, to}) {
+    p.Interpolate(t, &X);
+    for (int b = 0; b < p.n_bodies; ++b) add(b, X[static_cast<std::size_t>(b)].translation());
+  }
   if (focus->isEmpty()) *focus = *scene;
 }
 

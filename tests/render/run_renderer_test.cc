@@ -235,3 +235,33 @@ TEST(RenderCommand, ParsesEveryOption) {
 
 }  // namespace
 }  // namespace refshape::render
+
+namespace refshape::render {
+namespace {
+
+// A window between two recorded pose frames must still frame the sensor (regression: the closeup
+// once looked at the world origin when no recorded frame fell inside [from, to]).
+TEST(RenderRun, CloseupBetweenRecordedFramesStillShowsTheSensor) {
+  TempDir dir("between");
+  WriteSyntheticRun(dir / "run");  // poses every 10 ms
+  RenderRunOptions o = SmallOptions(dir);
+  o.frames_dir = dir / "frames";
+  o.camera = "closeup";
+  o.from = 0.805;
+  o.to = 0.805;
+  ASSERT_EQ(RenderRecordedRun(o).frames, 1);
+  const Image img = ReadPng(o.frames_dir / "frame_000000.png");
+  // The closeup is centred on the sensor (orange sphere) with the arrow (magenta) beside it.
+  int arrow = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t* p = img.Pixel(x, y);
+      arrow += p[0] > 180 && p[2] > 180 && p[1] < 90;
+    }
+  EXPECT_GT(arrow, 10);
+  const std::uint8_t* centre = img.Pixel(img.width / 2, img.height / 2);
+  EXPECT_GT(centre[0], centre[2] + 60) << "the image centre is not on the orange sensor";
+}
+
+}  // namespace
+}  // namespace refshape::render
