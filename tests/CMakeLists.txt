@@ -85,4 +85,5 @@ target_compile_definitions(bench_sweep_tests PRIVATE
 refshape_add_test(render_tests
   SOURCES render/synthetic_run.cc render/recorded_run_test.cc render/camera_text_test.cc
           render/renderer_test.cc render/run_renderer_test.cc render/sim_run_folder_test.cc
+          render/lsan_suppressions.cc
   LIBS refshape::render refshape::render_command)
