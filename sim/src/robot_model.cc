@@ -3,6 +3,10 @@
 
 #include <cassert>
 #include <cmath>
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
@@ -121,6 +125,15 @@ struct RobotModel::Impl {
   std::unique_ptr<KDL::TreeFkSolverPos_recursive> fk;
   std::unique_ptr<KDL::TreeJntToJacSolver> jac;
   std::unique_ptr<KDL::TreeIdSolver_RNE> rne_gravity;    // gravity g_B
+  // When the tree is a single chain (e.g. an arm whose frozen hand was lumped, LumpFixedLinks), the
+  // chain RNE gives the same G(q) several times faster: KDL's tree solver walks std::maps keyed by
+  // segment name, the chain solver plain vectors.
+  KDL::Chain chain;
+  std::unique_ptr<KDL::ChainIdSolver_RNE> chain_gravity;
+  mutable KDL::Wrenches chain_wrenches;
+  std::unique_ptr<KDL::ChainFkSolverPos_recursive> chain_fk;
+  std::unique_ptr<KDL::ChainJntToJacSolver> chain_jac;
+  std::vector<int> chain_position;  // per link index: 1-based segment count in `chain`, 0 = not on it
   std::unique_ptr<KDL::TreeIdSolver_RNE> rne_no_gravity;  // for H(q)
 
   // Scratch (mutable: the queries are logically const).
@@ -132,6 +145,30 @@ struct RobotModel::Impl {
   void BuildGravitySolver() {
     const Eigen::Vector3d g_B = options.X_WB.linear().transpose() * options.gravity_W;
     rne_gravity = std::make_unique<KDL::TreeIdSolver_RNE>(tree, ToKdl(g_B));
+    chain_gravity.reset();
+    chain_fk.reset();
+    chain_jac.reset();
+    // A chain: every segment has at most one child, and the chain's joints are the dofs in order.
+    bool is_chain = true;
+    std::string tip = tree.getRootSegment()->first;
+    for (auto it = tree.getRootSegment(); is_chain;) {
+      const auto& children = GetTreeElementChildren(it->second);
+      if (children.empty()) break;
+      if (children.size() > 1) is_chain = false;
+      it = children.front();
+      tip = it->first;
+    }
+    if (is_chain && tree.getChain(tree.getRootSegment()->first, tip, chain) &&
+        chain.getNrOfJoints() == tree.getNrOfJoints()) {
+      chain_gravity = std::make_unique<KDL::ChainIdSolver_RNE>(chain, ToKdl(g_B));
+      chain_wrenches.assign(chain.getNrOfSegments(), KDL::Wrench::Zero());
+      chain_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain);
+      chain_jac = std::make_unique<KDL::ChainJntToJacSolver>(chain);
+      chain_position.assign(segment_names.size(), 0);
+      for (unsigned i = 0; i < chain.getNrOfSegments(); ++i)
+        for (std::size_t l = 0; l < segment_names.size(); ++l)
+          if (segment_names[l] == chain.getSegment(i).getName()) chain_position[l] = static_cast<int>(i) + 1;
+    }
   }
 
   void Load(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -143,7 +180,9 @@ struct RobotModel::Impl {
   void LinkFrame(const Eigen::Ref<const Eigen::VectorXd>& q, int link_index) const {
     assert(link_index >= 0 && link_index < static_cast<int>(segment_names.size()));
     Load(q);
-    [[maybe_unused]] const int rc = fk->JntToCart(q_kdl, frame, segment_names[link_index]);
+    const int pos = chain_fk ? chain_position[static_cast<std::size_t>(link_index)] : 0;
+    [[maybe_unused]] const int rc = pos > 0 ? chain_fk->JntToCart(q_kdl, frame, pos)
+                                            : fk->JntToCart(q_kdl, frame, segment_names[link_index]);
     assert(rc >= 0);
   }
 };
@@ -293,7 +332,9 @@ void RobotModel::PointPositionAndJacobian(
   const Eigen::Vector3d p_BP = X_BL * p_LP;
   if (p_WP != nullptr) *p_WP = m.options.X_WB * p_BP;
   // KDL: columns are twists of the link origin, in B, reference point at the link origin.
-  [[maybe_unused]] const int rc = m.jac->JntToJac(m.q_kdl, m.jac_kdl, m.segment_names[link_index]);
+  const int pos = m.chain_jac ? m.chain_position[static_cast<std::size_t>(link_index)] : 0;
+  [[maybe_unused]] const int rc = pos > 0 ? m.chain_jac->JntToJac(m.q_kdl, m.jac_kdl, pos)
+                                          : m.jac->JntToJac(m.q_kdl, m.jac_kdl, m.segment_names[link_index]);
   assert(rc >= 0);
   const Eigen::Vector3d r_B = p_BP - X_BL.translation();  // from the link origin to P, in B
   const Eigen::Matrix3d R_WB = m.options.X_WB.linear();
@@ -316,7 +357,9 @@ void RobotModel::Gravity(const Eigen::Ref<const Eigen::VectorXd>& q,
   assert(tau_g.size() == num_dofs());
   m.Load(q);
   [[maybe_unused]] const int rc =
-      m.rne_gravity->CartToJnt(m.q_kdl, m.zeros, m.zeros, m.no_wrenches, m.tau_kdl);
+      m.chain_gravity
+          ? m.chain_gravity->CartToJnt(m.q_kdl, m.zeros, m.zeros, m.chain_wrenches, m.tau_kdl)
+          : m.rne_gravity->CartToJnt(m.q_kdl, m.zeros, m.zeros, m.no_wrenches, m.tau_kdl);
   assert(rc >= 0);
   tau_g = m.tau_kdl.data;
 }
