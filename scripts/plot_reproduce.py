@@ -89,16 +89,21 @@ def strategies(out):
                                                        ("after_contact_displacement", "after-contact displacement (mm)", 1000.0))):
             a = axes[row][col]
             width = 0.25
+            positive = False
             for i, v in enumerate(("0.1", "0.2", "0.3")):
                 ys = []
                 for n in names:
                     m = [num(r[metric]) * scale for r in rows
                          if r["obstacle"] == obstacle and r["strategy"] == n and abs(num(r["contact_velocity"]) - float(v)) < 1e-9]
                     ys.append(m[0] if m else float("nan"))
+                positive = positive or any(y > 0 for y in ys if math.isfinite(y))
                 a.bar([j + (i - 1) * width for j in range(len(names))], ys, width, label="%s m/s" % v)
             a.set_xticks(range(len(names)))
             a.set_xticklabels(names, rotation=30)
-            a.set_yscale("log")
+            if positive:
+                a.set_yscale("log")
+            else:
+                a.text(0.5, 0.5, "no data", transform=a.transAxes, ha="center")
             a.set_ylabel(ylabel)
             a.set_title(label)
             a.grid(True, axis="y", alpha=0.3)

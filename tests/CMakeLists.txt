@@ -63,7 +63,7 @@ refshape_add_test(sim_model_alloc_tests
 
 # The whole simulated robot on the shipped model and scenarios: the physics validation of issue 3.
 refshape_add_test(sim_validation_tests
-  SOURCES sim/simulation_test.cc sim/lump_test.cc
+  SOURCES sim/simulation_test.cc sim/lump_test.cc sim/strategies_sim_test.cc
   LIBS refshape::sim)
 
 # The sweep engine, against a fake `refshape run` (tests/bench/fake_runner.cc) so that it needs no
@@ -87,3 +87,10 @@ refshape_add_test(render_tests
           render/renderer_test.cc render/run_renderer_test.cc render/sim_run_folder_test.cc
           render/lsan_suppressions.cc
   LIBS refshape::render refshape::render_command)
+
+# `refshape reproduce` on a reduced suite, and the report's statistics.
+refshape_add_test(reproduce_tests
+  SOURCES bench/reproduce_test.cc cli/cli_test_util.cc
+  LIBS refshape::bench)
+target_include_directories(reproduce_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+add_dependencies(reproduce_tests refshape)

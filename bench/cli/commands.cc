@@ -101,7 +101,8 @@ int Reproduce(const ReproduceArgs& a) {
     const auto ts = Clock::now();
     std::fprintf(stderr, "refshape reproduce: %s\n", stage);
     bench::SweepCommandOptions o;
-    o.sweep_file = (data / "scenarios" / "paper" / (std::string(stage) + ".yaml")).string();
+    const fs::path suite = a.suite.empty() ? data / "scenarios" / "paper" : fs::path(a.suite);
+    o.sweep_file = (suite / (std::string(stage) + ".yaml")).string();
     o.jobs = a.jobs;
     o.out = (out / stage).string();
     const int rc = bench::RunSweepCommand(o);

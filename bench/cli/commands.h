@@ -30,6 +30,7 @@ struct ReproduceArgs {
   std::string out;  // default: reproduce
   int jobs = 0;     // 0 = the machine's cores
   bool no_video = false;
+  std::string suite;  // folder of the suite's sweep files; default: the shipped scenarios/paper
 };
 // Runs the paper suite (scenarios/paper/*.yaml) as resumable sweeps, writes the figure data, the
 // figures (matplotlib, if available), report.md and a short video of the 0.3 m/s human contact.

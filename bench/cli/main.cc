@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
   reproduce->add_option("--jobs", reproduce_args.jobs, "Parallel runs (default: the machine's cores)")
       ->check(CLI::Range(0, 1024));
   reproduce->add_flag("--no-video", reproduce_args.no_video, "Skip the human-contact video");
+  reproduce->add_option("--suite", reproduce_args.suite,
+                        "Folder with the suite's sweep files (default: the shipped scenarios/paper)");
 
   refshape::cli::ValidateArgs validate_args;
   CLI::App* validate = app.add_subcommand("validate", "Parse and check a scenario; run nothing");

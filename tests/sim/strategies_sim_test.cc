@@ -1,0 +1,133 @@
+// Each reaction strategy's defining property on the simulated robot against the persistent wooden
+// surface (0.1 m/s): the same plant, controller and detection for all (DESIGN.md strategy table).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "refshape/sim/robot_model.h"
+#include "refshape/sim/robot_profile.h"
+#include "refshape/sim/simulation.h"
+#include "refshape/sim/urdf_loader.h"
+
+namespace refshape::sim {
+namespace {
+
+SimulationResult RunWood(const std::string& strategy, double duration = 3.0) {
+  const Scenario s = LoadScenario(std::filesystem::path(REFSHAPE_SOURCE_DIR) / "scenarios" / "wood_contact.yaml",
+                                  {ParseOverride("strategy.type=" + strategy),
+                                   ParseOverride("duration=" + std::to_string(duration))});
+  SimulationResult r = Simulation(s).Run();
+  EXPECT_TRUE(r.ok()) << strategy << ": " << r.status;
+  EXPECT_FALSE(std::isnan(r.metrics.t_detect)) << strategy << " never detected the contact";
+  return r;
+}
+
+std::size_t DetectIndex(const SimulationResult& r) {
+  for (std::size_t i = 0; i < r.record.ticks.size(); ++i)
+    if (r.record.ticks[i].detected) return i;
+  return r.record.ticks.size();
+}
+
+TEST(StrategiesOnTheRobot, AllDetectAtTheSameTick) {
+  const double t = RunWood("shaper", 2.3).metrics.t_detect;
+  for (const char* s : {"none", "stop", "float", "reflex", "admittance", "impedance", "retract"})
+    EXPECT_EQ(RunWood(s, 2.3).metrics.t_detect, t) << s;
+}
+
+TEST(StrategiesOnTheRobot, StopHoldsTheReferenceAtDetection) {
+  const SimulationResult r = RunWood("stop");
+  const std::size_t i = DetectIndex(r);
+  for (std::size_t k = i; k < r.record.ticks.size(); ++k)
+    ASSERT_EQ(r.record.ticks[k].sd, r.record.ticks[i].sn) << "t = " << r.record.ticks[k].t;
+}
+
+TEST(StrategiesOnTheRobot, ImpedanceReturnsToTheNominalAndTouchesAgain) {
+  const SimulationResult r = RunWood("impedance", 4.0);
+  EXPECT_GE(r.metrics.recontacts, 1);
+  // ...while the shaper, on the same surface, stays off it.
+  EXPECT_EQ(RunWood("shaper", 4.0).metrics.recontacts, 0);
+}
+
+TEST(StrategiesOnTheRobot, RetractEndsFrozenAtTheRetractDistance) {
+  const SimulationResult r = RunWood("retract");
+  const std::size_t i = DetectIndex(r);
+  const auto& ticks = r.record.ticks;
+  const Eigen::Vector3d moved = ticks.back().sd - ticks[i].sd;
+  EXPECT_NEAR(moved.norm(), 0.02, 1e-9);  // d_r along n(tc)
+  EXPECT_GT(moved.y(), 0.019);            // n(tc) is (nearly) the surface normal +y
+  EXPECT_EQ(ticks.back().sd, ticks[ticks.size() - 500].sd);  // frozen
+  EXPECT_LT((ticks.back().s - ticks.back().sd).norm(), 1e-3);  // and the robot is there
+}
+
+TEST(StrategiesOnTheRobot, FloatAndReflexActThroughTheControllerMode) {
+  const std::filesystem::path root = REFSHAPE_SOURCE_DIR;
+  const RobotProfile p = LoadRobotProfile(root / "robots" / "lwr4plus_shadow_lite" / "profile.yaml");
+  RobotDescription d = LoadRobotDescription(p.urdf);
+  FreezeJoints(d, p.frozen_joints);
+  RobotModelOptions o;
+  o.X_WB = p.X_WB;
+  const RobotModel model(d, o);
+  const int link = d.LinkIndex(p.controlled_link);
+  for (const char* strategy : {"float", "reflex"}) {
+    const SimulationResult r = RunWood(strategy);
+    const std::size_t i0 = DetectIndex(r), n = r.record.joint_names.size();
+    const std::size_t push_end = i0 + 100;  // reflex.push_time = 0.1 s
+    for (std::size_t k = i0; k < std::min(push_end, r.record.ticks.size()); ++k) {
+      Eigen::VectorXd q(n), tau(n);
+      for (std::size_t j = 0; j < n; ++j) {
+        q[static_cast<Eigen::Index>(j)] = r.record.q[k * n + j];
+        tau[static_cast<Eigen::Index>(j)] = r.record.tau[k * n + j];
+      }
+      Eigen::VectorXd expected = model.Gravity(q);
+      if (std::string(strategy) == "reflex")
+        expected += 2.0 * model.PointJacobian(q, link, p.controlled_offset).transpose() * r.record.ticks[k].f_meas;
+      // tau is clamped to the effort limits; compare where it is not.
+      for (Eigen::Index j = 0; j < q.size(); ++j)
+        if (std::abs(expected[j]) < 0.99 * model.effort_limits()[j])
+          ASSERT_NEAR(tau[j], expected[j], 1e-6) << strategy << " tick " << k << " joint " << j;
+    }
+    if (std::string(strategy) == "reflex") {
+      EXPECT_GT(r.metrics.retraction_max, 0.0);        // pushed away along the contact normal
+      EXPECT_FALSE(std::isnan(r.metrics.time_to_rest));  // then braked to rest
+    } else {
+      EXPECT_GT(r.metrics.after_contact_displacement, 0.05);  // floating: it drifts away
+    }
+  }
+}
+
+}  // namespace
+}  // namespace refshape::sim
+
+namespace refshape::sim {
+namespace {
+
+// The strategy comparison switches obstacle.type on one base scenario; its forearm must be the
+// calibrated one of human_contact.yaml.
+TEST(ShippedScenarios, ComparisonBaseUsesTheCalibratedForearm) {
+  const std::filesystem::path root = std::filesystem::path(REFSHAPE_SOURCE_DIR) / "scenarios";
+  const Scenario a = LoadScenario(root / "human_contact.yaml");
+  const Scenario b = LoadScenario(root / "paper" / "comparison_base.yaml");
+  const ForearmObstacleConfig &x = a.obstacle.forearm, &y = b.obstacle.forearm;
+  EXPECT_EQ(x.center, y.center);
+  EXPECT_EQ(x.rpy, y.rpy);
+  EXPECT_EQ(x.radius, y.radius);
+  EXPECT_EQ(x.length, y.length);
+  EXPECT_EQ(x.mass, y.mass);
+  EXPECT_EQ(x.mount_stiffness, y.mount_stiffness);
+  EXPECT_EQ(x.mount_damping, y.mount_damping);
+  EXPECT_EQ(x.skin_stiffness, y.skin_stiffness);
+  EXPECT_EQ(x.skin_damping, y.skin_damping);
+  EXPECT_EQ(x.friction, y.friction);
+}
+
+// Every shipped scenario and sweep base loads and sets up (a smoke test of the shipped data).
+TEST(ShippedScenarios, AllLoadAndSetUp) {
+  const std::filesystem::path root = std::filesystem::path(REFSHAPE_SOURCE_DIR) / "scenarios";
+  for (const char* f : {"wood_contact.yaml", "human_contact.yaml", "paper/comparison_base.yaml"}) {
+    const Scenario s = LoadScenario(root / f);
+    EXPECT_NO_THROW(Simulation sim(s)) << f;
+  }
+}
+
+}  // namespace
+}  // namespace refshape::sim
