@@ -7,6 +7,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletDynamicsCommon.h>
@@ -148,8 +149,14 @@ struct Plant::Impl {
     int points = 0;
   };
 
+  struct Mimic {
+    int follower, leader;  // joint indices
+    double multiplier, offset;
+  };
+
   PhysicsConfig config;
   RobotDescription description;
+  std::vector<Mimic> mimic;
   std::vector<int> dof_joint;   // joint index per dof
   std::vector<Eigen::Isometry3d> X_LC, X_CL;  // per description link: principal COM frame in L, inverse
 
@@ -162,7 +169,7 @@ struct Plant::Impl {
   std::unique_ptr<btMultiBody> body;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<btMultiBodyLinkCollider*> link_collider;  // per description link, may be null
-  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits;  // joint limits and mimic gears
   std::vector<Obstacle> obstacles;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
 
@@ -254,12 +261,19 @@ struct Plant::Impl {
     const auto& links = description.links;
     const auto& joints = description.joints;
     const int n_links = static_cast<int>(links.size());
-    for (const Joint& j : joints)
-      if (j.type != JointType::kFixed && !j.mimic_joint.empty())
-        throw InputError({description.source, 0},
-                         "joint '" + j.name + "' mimics '" + j.mimic_joint +
-                             "': the plant does not enforce <mimic> couplings; allowed: freeze "
-                             "them (FreezeJoints) or model the joint as independent");
+    // Mimic followers: q_f = multiplier * q_leader + offset, enforced by a gear constraint.
+    for (std::size_t f = 0; f < joints.size(); ++f) {
+      const Joint& j = joints[f];
+      if (j.type == JointType::kFixed || j.mimic_joint.empty()) continue;
+      const int leader = description.JointIndex(j.mimic_joint);
+      if (leader < 0 || joints[leader].type == JointType::kFixed ||
+          !joints[leader].mimic_joint.empty() || !std::isfinite(j.mimic_multiplier) ||
+          !std::isfinite(j.mimic_offset))
+        throw InputError({description.source, 0}, "joint '" + j.name + "' mimic joint",
+                         j.mimic_joint, "cannot be coupled",
+                         "a movable joint that is not itself a mimic, finite multiplier/offset");
+      mimic.push_back({static_cast<int>(f), leader, j.mimic_multiplier, j.mimic_offset});
+    }
     X_LC.resize(n_links);
     X_CL.resize(n_links);
     std::vector<Eigen::Vector3d> I_diag(n_links);
@@ -360,12 +374,49 @@ struct Plant::Impl {
       colliders.push_back(std::move(collider));
     }
 
+    // Bullet solves a multibody constraint (joint limit, mimic gear) only inside the simulation
+    // island of the collider of one of its two links: on links without a collider the island is
+    // -1 and the constraint is SILENTLY skipped (measured: a joint limit between two such links
+    // never acts). Turning island splitting off does not help (Bullet 3.24 then passes the wrong
+    // constraint count). So every link without collision geometry gets a sentinel collider, a
+    // 1 mm sphere in filter group 0 with mask 0: it never pairs with anything, reports nothing and
+    // only gives the link an island tag.
+    for (int i = 0; i < n_links; ++i) {
+      if (link_collider[i]) continue;
+      auto* sentinel = Own(new btSphereShape(1e-3));
+      auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), BulletLink(i));
+      collider->setCollisionShape(sentinel);
+      collider->setWorldTransform(ToBt(COMPose(i)));
+      collider->setUserIndex(-1);
+      collider->setActivationState(DISABLE_DEACTIVATION);
+      world->addCollisionObject(collider.get(), /*group=*/0, /*mask=*/0);
+      if (i == 0)
+        body->setBaseCollider(collider.get());
+      else
+        body->getLink(BulletLink(i)).m_collider = collider.get();
+      colliders.push_back(std::move(collider));
+    }
+
     for (int ji : dof_joint) {
       const Joint& j = joints[ji];
       if (j.type == JointType::kContinuous) continue;
       auto c = std::make_unique<btMultiBodyJointLimitConstraint>(body.get(),
                                                                  BulletLink(j.child_link), j.lower,
                                                                  j.upper);
+      world->addMultiBodyConstraint(c.get());
+      limits.push_back(std::move(c));
+    }
+    for (const Mimic& m : mimic) {
+      // Row: qd_f + ratio qd_l = 0 with ratio = -multiplier; position error
+      // (q_f + ratio q_l - offset) corrected by erp2 (0.2) per step.
+      auto c = std::make_unique<btMultiBodyGearConstraint>(
+          body.get(), BulletLink(joints[m.follower].child_link), body.get(),
+          BulletLink(joints[m.leader].child_link), btVector3(0, 0, 0), btVector3(0, 0, 0),
+          btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+      c->setGearRatio(-m.multiplier);
+      c->setRelativePositionTarget(m.offset);
+      c->setErp(1.0);
+      c->setMaxAppliedImpulse(1e3);
       world->addMultiBodyConstraint(c.get());
       limits.push_back(std::move(c));
     }
@@ -537,6 +588,12 @@ void Plant::SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
     const int b = m.BulletLink(m.description.joints[m.dof_joint[k]].child_link);
     m.body->setJointPos(b, q[k]);
     m.body->setJointVel(b, qd[k]);
+  }
+  for (const Impl::Mimic& c : m.mimic) {  // followers are set from their leaders
+    const int bl = m.BulletLink(m.description.joints[c.leader].child_link);
+    const int bf = m.BulletLink(m.description.joints[c.follower].child_link);
+    m.body->setJointPos(bf, c.multiplier * m.body->getJointPos(bl) + c.offset);
+    m.body->setJointVel(bf, c.multiplier * m.body->getJointVel(bl));
   }
   m.RefreshKinematics();
   for (auto& r : m.readings) r = ContactReading{};

@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <iostream>
 #include <numbers>
 #include <random>
@@ -86,6 +88,13 @@ Eigen::VectorXd RandomQ(const RobotDescription& d, std::mt19937_64& rng) {
     const double hi = std::isfinite(j.upper) ? j.upper : 3.0;
     q[static_cast<Eigen::Index>(k)] = std::uniform_real_distribution<double>(lo, hi)(rng);
   }
+  for (std::size_t k = 0; k < movable.size(); ++k) {  // mimic followers follow their leader
+    const Joint& j = d.joints[movable[k]];
+    if (j.mimic_joint.empty()) continue;
+    const auto it = std::find(movable.begin(), movable.end(), d.JointIndex(j.mimic_joint));
+    q[static_cast<Eigen::Index>(k)] =
+        j.mimic_multiplier * q[static_cast<Eigen::Index>(it - movable.begin())] + j.mimic_offset;
+  }
   return q;
 }
 
@@ -142,13 +151,7 @@ TEST(PlantKinematics, ShippedRobotIfPresent) {
                                      "robots/lwr4plus_shadow_lite/lwr4plus_shadow_lite.urdf";
   if (!std::filesystem::exists(urdf))
     GTEST_SKIP() << urdf << " does not exist yet (the robots/ URDF has not landed)";
-  const RobotDescription d = LoadRobotDescription(urdf);
-  RobotDescription plantable = d;
-  std::map<std::string, double> mimics;  // the plant does not enforce <mimic>: freeze them at 0
-  for (const Joint& j : d.joints)
-    if (j.type != JointType::kFixed && !j.mimic_joint.empty()) mimics[j.mimic_joint] = 0.0;
-  if (!mimics.empty()) FreezeJoints(plantable, mimics);
-  ExpectFkMatches(plantable, Eigen::Isometry3d::Identity(), 50, 1e-12, 1e-12);
+  ExpectFkMatches(LoadRobotDescription(urdf), Eigen::Isometry3d::Identity(), 50, 1e-12, 1e-12);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -446,23 +449,25 @@ TEST(PlantApi, RejectsBadInputs) {
       << "the arm has no collision geometry";
   EXPECT_THROW(plant.AddStaticBox(Eigen::Isometry3d::Identity(), Eigen::Vector3d(1, 0, 1), kWood),
                std::invalid_argument);
-  // A mimic joint that is not frozen is refused with the joint named.
+  // A mimic of a mimic is refused with the joint named.
   RobotDescription mimic = d;
-  Joint extra = mimic.joints[0];
-  extra.name = "follower";
-  extra.parent_link = 1;
-  extra.child_link = 2;
-  extra.mimic_joint = "hinge";
-  Link arm2 = mimic.links[1];
-  arm2.name = "arm2";
-  arm2.parent_joint = 1;
-  mimic.joints.push_back(extra);
-  mimic.links.push_back(arm2);
+  for (int k = 1; k <= 2; ++k) {
+    Joint extra = mimic.joints[0];
+    extra.name = "follower" + std::to_string(k);
+    extra.parent_link = k;
+    extra.child_link = k + 1;
+    extra.mimic_joint = k == 1 ? "hinge" : "follower1";
+    Link arm = mimic.links[1];
+    arm.name = "arm" + std::to_string(k + 1);
+    arm.parent_joint = k;
+    mimic.joints.push_back(extra);
+    mimic.links.push_back(arm);
+  }
   try {
     Plant p(mimic, Eigen::Isometry3d::Identity());
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("joint 'follower'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("joint 'follower2'"), std::string::npos) << e.what();
   }
 }
 
@@ -500,9 +505,17 @@ TEST(PlantPerformance, SevenDofArmWithSensorInContact) {
     plant.Step();
   };
   for (int s = 0; s < 500; ++s) step();  // settle into contact
+  // Thread CPU time as well as wall time: the host is shared, and CPU time is far less noisy.
+  auto cpu_now = []() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
   const int n = 5000;
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_now();
   for (int s = 0; s < n; ++s) step();
+  const double cpu = cpu_now() - c0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(plant.StateFinite());
   const ContactReading& r = plant.LinkContact(sensor);
@@ -514,10 +527,89 @@ TEST(PlantPerformance, SevenDofArmWithSensorInContact) {
     if (i != sensor) {
       EXPECT_FALSE(plant.LinkContact(i).in_contact) << d.links[i].name;
     }
-  const double rate = n / wall;
-  ::testing::Test::RecordProperty("steps_per_second", std::to_string(rate));
+  ::testing::Test::RecordProperty("steps_per_cpu_second", std::to_string(n / cpu));
   std::cout << "[ measured ] 7-DoF chain, sensor in contact (F_z = " << r.F_W.z() << " N, depth "
-            << r.penetration << " m): " << rate << " steps/s\n";
+            << r.penetration << " m): " << n / cpu << " steps per CPU second (" << n / wall
+            << " per wall second)\n";
+}
+
+}  // namespace
+}  // namespace refshape::sim
+
+namespace refshape::sim {
+namespace {
+
+std::string TwoLinkUrdf(const std::string& second_joint_extra, const std::string& first_limit) {
+  const std::string link = InertialXml(0.5, "0.1 0 0", "0 0 0", "0.001 0 0 0.004 0 0.004");
+  return Robot("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
+               "</link>\n<link name=\"a\">" + link + "</link>\n<link name=\"b\">" + link +
+               "</link>\n<joint name=\"ja\" type=\"revolute\"><parent link=\"base\"/><child "
+               "link=\"a\"/><origin xyz=\"0 0 1\"/><axis xyz=\"0 1 0\"/>" + first_limit +
+               "</joint>\n<joint name=\"jb\" type=\"revolute\"><parent link=\"a\"/><child "
+               "link=\"b\"/><origin xyz=\"0.2 0 0\"/><axis xyz=\"0 1 0\"/><limit lower=\"-3\" "
+               "upper=\"3\" effort=\"10\" velocity=\"10\"/>" + second_joint_extra + "</joint>\n");
+}
+
+TEST(PlantConstraints, MimicFollowerTracksItsLeader) {
+  const RobotDescription d = LoadRobotDescription(WriteFile(
+      "mimic2.urdf",
+      TwoLinkUrdf("<mimic joint=\"ja\" multiplier=\"-0.5\" offset=\"0.1\"/>",
+                  "<limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"10\"/>")));
+  PhysicsConfig cfg;
+  cfg.gravity = 0.0;
+  Plant plant(d, Eigen::Isometry3d::Identity(), cfg);
+  plant.SetState(Eigen::Vector2d(0.2, 5.0), Eigen::Vector2d::Zero());  // follower entry ignored
+  EXPECT_DOUBLE_EQ(plant.q()[1], -0.5 * 0.2 + 0.1);
+  double worst = 0;
+  for (int s = 0; s < 1000; ++s) {
+    plant.SetJointTorques(Eigen::Vector2d(0.3 * std::sin(6.0 * s * 1e-3), 0.0));  // leader only
+    plant.Step();
+    worst = std::max(worst, std::abs(plant.q()[1] - (-0.5 * plant.q()[0] + 0.1)));
+  }
+  EXPECT_GT(std::abs(plant.q()[0] - 0.2), 0.05);  // it moved
+  EXPECT_LT(worst, 1e-6);
+  std::cout << "[ measured ] mimic: worst |q_f - (m q_l + o)| over 1 s " << worst << " rad\n";
+}
+
+TEST(PlantConstraints, JointLimitHoldsAFallingArm) {
+  // Released horizontal under gravity with the lower limit at -0.5 rad (the arm falls toward +q
+  // about +y... x-offset COM: gravity drives q positive); upper limit 0.4 rad stops it.
+  const RobotDescription d = LoadRobotDescription(WriteFile(
+      "limit2.urdf",
+      TwoLinkUrdf("", "<limit lower=\"-0.5\" upper=\"0.4\" effort=\"10\" velocity=\"10\"/>")));
+  Plant plant(d, Eigen::Isometry3d::Identity());
+  plant.SetState(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
+  double q_max = 0;
+  for (int s = 0; s < 1500; ++s) {
+    plant.SetJointTorques(Eigen::Vector2d(0.0, 0.0));
+    plant.Step();
+    q_max = std::max(q_max, plant.q()[0]);
+  }
+  EXPECT_GT(q_max, 0.39);  // it reached the limit
+  EXPECT_LT(q_max, 0.4 + 0.01);
+  EXPECT_NEAR(plant.q()[0], 0.4, 1e-3);  // and rests on it
+  std::cout << "[ measured ] joint limit 0.4 rad: max q " << q_max << ", rest q " << plant.q()[0]
+            << "\n";
+}
+
+TEST(PlantContact, SubstepsGiveTheSameStaticForce) {
+  // With 4 substeps the reading is still the mean force over the Step.
+  PhysicsConfig cfg;
+  cfg.substeps = 4;
+  Plant plant(LoadRobotDescription(WriteFile("slider.urdf", SliderUrdf(false))),
+              Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.2)), cfg);
+  const int tip = plant.description().LinkIndex("tip");
+  plant.SetLinkContactMaterial(tip, OptoForceDomeMaterial());
+  plant.AddStaticBox(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.14)),
+                     Eigen::Vector3d(0.3, 0.3, 0.1), kWood);
+  plant.SetState(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
+  for (int s = 0; s < 500; ++s) {
+    plant.SetJointTorques(Eigen::VectorXd::Constant(1, -3.0));
+    plant.Step();
+  }
+  const double N = 3.0 + kTipMass * kG;
+  EXPECT_NEAR(plant.LinkContact(tip).F_W.z(), N, 1e-6 * N);
+  EXPECT_NEAR(plant.time(), 0.5, 1e-12);
 }
 
 }  // namespace

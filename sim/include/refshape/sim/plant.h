@@ -8,6 +8,10 @@
 // Generalised coordinates q: one per movable joint, in RobotDescription::MovableJoints() order;
 // revolute/continuous in rad (positive = right-handed about the joint axis), prismatic in m along
 // the axis. tau: N m or N. Limited joints get a joint-limit constraint (unilateral, rigid).
+// <mimic> followers stay dofs of q (so q matches MovableJoints()), but a bilateral gear constraint
+// holds q_f = multiplier * q_leader + offset (velocity row, position drift corrected by erp2 = 0.2
+// per step); torque on the leader drives both, torque on a follower adds to the coupled motion.
+// A follower of a follower is refused.
 //
 // Construction recipe (BULLET.md): each Bullet link frame is the link's COM frame with principal
 // axes (X_LC below), the description's link frames are recovered exactly from it; fixed joints of
@@ -84,7 +88,7 @@ struct ForearmConfig {
 class Plant {
  public:
   // X_WB: pose of the root link's frame in the world. Throws InputError (file = description.source)
-  // for a description the plant cannot build (mimic joints, unreadable meshes) and
+  // for a description the plant cannot build (chained mimics, unreadable meshes) and
   // std::invalid_argument for an out-of-range PhysicsConfig field (named in the message).
   Plant(const RobotDescription& description, const Eigen::Isometry3d& X_WB,
         const PhysicsConfig& config = {});
@@ -101,7 +105,8 @@ class Plant {
   const RobotDescription& description() const;
 
   // Sets q [rad|m] and q' [rad/s|m/s] (sizes num_dofs(); throws std::invalid_argument otherwise) and
-  // updates every pose; the contact readings are cleared.
+  // updates every pose; the contact readings are cleared. Entries of mimic followers are ignored:
+  // they are set from their leaders (q() then shows the values used).
   void SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   // Generalised forces [N m | N] for the next Step only (held over its substeps). Returns false and
   // applies nothing if the size is not num_dofs() or a value is not finite.
