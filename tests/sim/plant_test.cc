@@ -614,3 +614,53 @@ TEST(PlantContact, SubstepsGiveTheSameStaticForce) {
 
 }  // namespace
 }  // namespace refshape::sim
+
+namespace refshape::sim {
+namespace {
+
+// Smoke test of the shipped robot (when present): released with zero torques under gravity, the
+// state stays finite and every joint stays inside its limits (limit constraints act on every link,
+// collider or not). Run twice: hand joints free, and hand frozen as the robot profile does.
+void FallWithinLimits(const RobotDescription& d, double tol_rad) {
+  Plant plant(d, Eigen::Isometry3d::Identity());
+  const auto movable = d.MovableJoints();
+  plant.SetState(Eigen::VectorXd::Zero(plant.num_dofs()), Eigen::VectorXd::Zero(plant.num_dofs()));
+  double worst = 0;  // deepest limit violation [rad]
+  std::string worst_joint = "none";
+  for (int s = 0; s < 1000; ++s) {
+    plant.Step();
+    for (int k = 0; k < plant.num_dofs(); ++k) {
+      const Joint& j = d.joints[movable[k]];
+      const double v = std::max(j.lower - plant.q()[k], plant.q()[k] - j.upper);
+      if (v > worst) {
+        worst = v;
+        worst_joint = j.name + " at t = " + std::to_string(plant.time());
+      }
+    }
+  }
+  EXPECT_TRUE(plant.StateFinite());
+  EXPECT_LT(worst, tol_rad) << worst_joint;
+  std::cout << "[ measured ] shipped robot (" << plant.num_dofs() << " dofs), 1 s falling: worst "
+            << "limit violation " << worst << " rad (" << worst_joint << ")\n";
+}
+
+TEST(PlantShippedRobot, FallsWithinJointLimits) {
+  const std::filesystem::path urdf = std::filesystem::path(REFSHAPE_SOURCE_DIR) /
+                                     "robots/lwr4plus_shadow_lite/lwr4plus_shadow_lite.urdf";
+  if (!std::filesystem::exists(urdf))
+    GTEST_SKIP() << urdf << " does not exist yet (the robots/ URDF has not landed)";
+  const RobotDescription d = LoadRobotDescription(urdf);
+  // Free hand: when the falling arm slams into a limit, the 8 g knuckles are whipped and their
+  // limits are transiently violated (Gauss-Seidel with a 1e6 mass ratio; measured 0.07 rad).
+  FallWithinLimits(d, 0.1);
+  RobotDescription frozen = d;
+  std::map<std::string, double> hand;
+  for (int j : d.MovableJoints())
+    if (d.joints[j].name.rfind("lwr_", 0) != 0 && d.joints[j].mimic_joint.empty())
+      hand[d.joints[j].name] = std::clamp(0.0, d.joints[j].lower, d.joints[j].upper);
+  FreezeJoints(frozen, hand);
+  FallWithinLimits(frozen, 0.02);  // measured 0.009 rad: a4 hitting its limit at speed
+}
+
+}  // namespace
+}  // namespace refshape::sim
