@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev                 # linear algebra (shaper, sim)
   libbullet-dev libbullet-extras-dev  # Bullet 3.24 incl. the double-precision (float64) build
   liburdfdom-dev                # URDF parser
+  libtinyxml-dev                # TinyXML 1 (urdfdom's XML layer): the URDF loader's pre-pass (file order, line numbers)
   liborocos-kdl-dev             # the embedded controller's own kinematics/dynamics model
   libassimp-dev                 # mesh loading (sim collision meshes, render visuals)
   libosmesa6-dev libgl-dev      # offscreen OpenGL
