@@ -519,6 +519,21 @@ TEST(PlantPerformance, SevenDofArmWithSensorInContact) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(plant.StateFinite());
   const ContactReading& r = plant.LinkContact(sensor);
+  // At rest the generalised forces balance: tau + J(p_C)^T F = 0, with J the Jacobian of the
+  // contact point (fixed in the sensor frame) from the independent FK, by central differences.
+  EXPECT_LT(plant.qd().norm(), 1e-6);
+  const Eigen::Vector3d p_SC = plant.LinkPose(sensor).inverse() * r.p_WC;
+  Eigen::Matrix<double, 3, 7> J;
+  for (int k = 0; k < 7; ++k) {
+    Eigen::VectorXd qp = plant.q(), qm = plant.q();
+    qp[k] += 1e-6;
+    qm[k] -= 1e-6;
+    J.col(k) = (testing::ForwardKinematics(d, Eigen::Isometry3d::Identity(), qp)[sensor] * p_SC -
+                testing::ForwardKinematics(d, Eigen::Isometry3d::Identity(), qm)[sensor] * p_SC) /
+               2e-6;
+  }
+  const Eigen::VectorXd residual = tau + J.transpose() * r.F_W;
+  EXPECT_LT(residual.norm(), 1e-4 * tau.norm());  // measured 3.5e-6 relative
   EXPECT_TRUE(r.in_contact);
   EXPECT_GT(r.F_W.z(), 0.5);  // pushed up by the box
   EXPECT_NEAR((r.F_W + plant.ObstacleContact(box).F_W).norm(), 0.0, 1e-9);
@@ -528,6 +543,8 @@ TEST(PlantPerformance, SevenDofArmWithSensorInContact) {
       EXPECT_FALSE(plant.LinkContact(i).in_contact) << d.links[i].name;
     }
   ::testing::Test::RecordProperty("steps_per_cpu_second", std::to_string(n / cpu));
+  std::cout << "[ measured ] 7-DoF balance |tau + J^T F| = " << residual.norm() << " N m (|tau| = "
+            << tau.norm() << ")\n";
   std::cout << "[ measured ] 7-DoF chain, sensor in contact (F_z = " << r.F_W.z() << " N, depth "
             << r.penetration << " m): " << n / cpu << " steps per CPU second (" << n / wall
             << " per wall second)\n";
