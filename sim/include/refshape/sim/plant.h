@@ -9,8 +9,8 @@
 // revolute/continuous in rad (positive = right-handed about the joint axis), prismatic in m along
 // the axis. tau: N m or N. Limited joints get a joint-limit constraint (unilateral, rigid).
 // <mimic> followers stay dofs of q (so q matches MovableJoints()), but a bilateral gear constraint
-// holds q_f = multiplier * q_leader + offset (velocity row, position drift corrected by erp2 = 0.2
-// per step); torque on the leader drives both, torque on a follower adds to the coupled motion.
+// holds q_f = multiplier * q_leader + offset (velocity row plus Bullet's Baumgarte position
+// correction; measured drift < 5e-7 rad); torque on the leader drives both, torque on a follower adds to the coupled motion.
 // A follower of a follower is refused.
 //
 // Construction recipe (BULLET.md): each Bullet link frame is the link's COM frame with principal
@@ -19,7 +19,9 @@
 // shape per link, box/cylinder margin 1 mm, convex-hull meshes inflated by a 1 mm margin; no
 // self-collision; no sleeping; split impulse off; relative contact-breaking threshold off (the
 // absolute PhysicsConfig::contact_breaking_threshold is used); 2 friction directions;
-// least-squares residual threshold 1e-7, erp2 0.2, global cfm 0.
+// least-squares residual threshold 1e-7, erp2 0.2, global cfm 0. Links without collision geometry
+// get a sentinel collider that pairs with nothing: Bullet silently skips joint-limit and gear
+// constraints on links without a collider (their simulation island is -1).
 //
 // Contact: compliant, in SI units (contact.h: series stiffness, added damping, product friction).
 // Forces are reported as the force of the ENVIRONMENT ON the body, world frame, mean over the step.
