@@ -681,3 +681,47 @@ TEST(PlantShippedRobot, FallsWithinJointLimits) {
 
 }  // namespace
 }  // namespace refshape::sim
+
+namespace refshape::sim {
+namespace {
+
+// A collision mesh becomes a convex hull (assimp -> btConvexHullShape, 1 mm margin): a 2 cm cube
+// mesh on the slider, pressed onto the box, reads the applied force; its lowest face sits at the
+// box top minus the depth, plus the 1 mm margin the hull is inflated by.
+TEST(PlantContact, MeshCollisionBecomesAConvexHull) {
+  WriteFile("cube.obj",
+            "v -0.01 -0.01 -0.01\nv 0.01 -0.01 -0.01\nv 0.01 0.01 -0.01\nv -0.01 0.01 -0.01\n"
+            "v -0.01 -0.01 0.01\nv 0.01 -0.01 0.01\nv 0.01 0.01 0.01\nv -0.01 0.01 0.01\n"
+            "f 1 2 3 4\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n");
+  std::string urdf = SliderUrdf(false);
+  const std::string sphere = Sphere(kTipRadius);
+  urdf.replace(urdf.find(sphere), sphere.size(),
+               "<collision><geometry><mesh filename=\"cube.obj\"/></geometry></collision>");
+  Plant plant(LoadRobotDescription(WriteFile("meshslider.urdf", urdf)),
+              Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.2)));
+  const int tip = plant.description().LinkIndex("tip");
+  plant.SetLinkContactMaterial(tip, OptoForceDomeMaterial());
+  plant.AddStaticBox(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.14)),
+                     Eigen::Vector3d(0.3, 0.3, 0.1), kWood);  // top at 0.19 = cube bottom at q = 0
+  plant.SetState(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
+  const double F = 3.0, N = F + kTipMass * kG;
+  for (int s = 0; s < 800; ++s) {
+    plant.SetJointTorques(Eigen::VectorXd::Constant(1, -F));
+    plant.Step();
+  }
+  const ContactReading& r = plant.LinkContact(tip);
+  EXPECT_NEAR(r.F_W.z(), N, 0.01 * N);
+  EXPECT_LT(r.F_W.head<2>().norm(), 1e-6 * N);
+  // Bullet's compliance is PER CONTACT POINT: a face contact with n points is n springs k in
+  // parallel, so the depth is F / (n k), not F / k.
+  const double k = Series(2.0e4, kWood.stiffness) * r.num_points;
+  EXPECT_GE(r.num_points, 2);
+  EXPECT_NEAR(r.penetration, N / k, 0.05 * N / k);
+  EXPECT_NEAR(plant.q()[0], 0.001 - N / k, 0.05 * N / k);  // the 1 mm hull margin holds it up
+  std::cout << "[ measured ] cube hull: reading " << r.F_W.z() << " N (F " << N << "), "
+            << r.num_points << " points, depth " << r.penetration << " m (F/(n k) " << N / k
+            << "), q " << plant.q()[0] << " m\n";
+}
+
+}  // namespace
+}  // namespace refshape::sim

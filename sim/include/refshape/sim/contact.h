@@ -15,6 +15,8 @@ namespace refshape::sim {
 //   mu_pair = mu_A * mu_B              friction multiplies (Bullet's rule)
 // so give the robot's links friction 1 (the default) and the obstacle the pair's coefficient.
 // If neither body is compliant (both k infinite) the contact is Bullet's rigid ERP contact.
+// The spring acts PER CONTACT POINT: a face contact with n manifold points (2-4) is n springs in
+// parallel (depth F / (n k)); sphere contacts have one point, so F = k depth holds exactly there.
 struct ContactMaterial {
   double stiffness = std::numeric_limits<double>::infinity();  // k [N/m], > 0; inf = rigid
   double damping = 0.0;                                        // c [N s/m], >= 0
