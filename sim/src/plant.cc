@@ -33,6 +33,8 @@ namespace refshape::sim {
 namespace {
 
 constexpr double kShapeMargin = 0.001;  // [m] boxes, cylinders, hulls (Bullet's 0.04 default is huge)
+// Bullet clamps every joint speed to this [rad/s or m/s] (its default, set explicitly).
+constexpr double kMaxCoordinateVelocity = 100.0;
 
 btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
@@ -113,6 +115,28 @@ void SetBreakingThreshold(double value) {
         "); Bullet keeps it in a process-wide global; allowed: the same value for every Plant");
   }
 }
+
+// A joint-limit constraint whose two rows are only created when the joint can reach a limit
+// within this step. Far from both limits the rows would carry zero impulse (they are unilateral and
+// speculative), yet each costs an O(n) articulated-body pass when it is set up: measured, the 46 idle
+// limit rows of the 23-DoF robot were ~40 % of its step. A joint moves at most
+// kMaxCoordinateVelocity * h per step, so skipping beyond that distance (plus 0.05 of slack)
+// changes nothing.
+class NearLimitConstraint final : public btMultiBodyJointLimitConstraint {
+ public:
+  NearLimitConstraint(btMultiBody* body, int link, double lower, double upper)
+      : btMultiBodyJointLimitConstraint(body, link, lower, upper), link_(link) {}
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    const double q = m_bodyA->getJointPos(link_);
+    const double reach = kMaxCoordinateVelocity * info.m_timeStep + 0.05;
+    if (q - m_lowerBound > reach && m_upperBound - q > reach) return;
+    btMultiBodyJointLimitConstraint::createConstraintRows(rows, data, info);
+  }
+
+ private:
+  int link_;
+};
 
 // Principal COM frame of a link: X_LC = inertial origin * R, with I = R diag(I_diag) R^T.
 void PrincipalFrame(const Inertial& in, Eigen::Isometry3d* X_LC, Eigen::Vector3d* I_diag) {
@@ -337,6 +361,7 @@ struct Plant::Impl {
     body->setAngularDamping(0.0);
     body->setHasSelfCollision(false);
     body->setCanSleep(false);
+    body->setMaxCoordinateVelocity(kMaxCoordinateVelocity);
     world->addMultiBody(body.get());
 
     for (int ji : description.MovableJoints()) dof_joint.push_back(ji);
@@ -400,9 +425,8 @@ struct Plant::Impl {
     for (int ji : dof_joint) {
       const Joint& j = joints[ji];
       if (j.type == JointType::kContinuous) continue;
-      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(body.get(),
-                                                                 BulletLink(j.child_link), j.lower,
-                                                                 j.upper);
+      auto c = std::make_unique<NearLimitConstraint>(body.get(), BulletLink(j.child_link), j.lower,
+                                                     j.upper);
       world->addMultiBodyConstraint(c.get());
       limits.push_back(std::move(c));
     }

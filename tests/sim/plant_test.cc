@@ -644,6 +644,7 @@ void FallWithinLimits(const RobotDescription& d, double tol_rad) {
   plant.SetState(Eigen::VectorXd::Zero(plant.num_dofs()), Eigen::VectorXd::Zero(plant.num_dofs()));
   double worst = 0;  // deepest limit violation [rad]
   std::string worst_joint = "none";
+  const std::clock_t c0 = std::clock();
   for (int s = 0; s < 1000; ++s) {
     plant.Step();
     for (int k = 0; k < plant.num_dofs(); ++k) {
@@ -655,10 +656,12 @@ void FallWithinLimits(const RobotDescription& d, double tol_rad) {
       }
     }
   }
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // incl. the checks
   EXPECT_TRUE(plant.StateFinite());
   EXPECT_LT(worst, tol_rad) << worst_joint;
   std::cout << "[ measured ] shipped robot (" << plant.num_dofs() << " dofs), 1 s falling: worst "
-            << "limit violation " << worst << " rad (" << worst_joint << ")\n";
+            << "limit violation " << worst << " rad (" << worst_joint << "); " << 1000 / cpu
+            << " steps per CPU second, no contact\n";
 }
 
 TEST(PlantShippedRobot, FallsWithinJointLimits) {
