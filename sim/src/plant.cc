@@ -7,6 +7,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletDynamicsCommon.h>
@@ -32,6 +33,8 @@ namespace refshape::sim {
 namespace {
 
 constexpr double kShapeMargin = 0.001;  // [m] boxes, cylinders, hulls (Bullet's 0.04 default is huge)
+// Bullet clamps every joint speed to this [rad/s or m/s] (its default, set explicitly).
+constexpr double kMaxCoordinateVelocity = 100.0;
 
 btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
@@ -134,6 +137,28 @@ void SetBreakingThreshold(double value) {
   }
 }
 
+// A joint-limit constraint whose two rows are only created when the joint can reach a limit
+// within this step. Far from both limits the rows would carry zero impulse (they are unilateral and
+// speculative), yet each costs an O(n) articulated-body pass when it is set up: measured, the 46 idle
+// limit rows of the 23-DoF robot were ~40 % of its step. A joint moves at most
+// kMaxCoordinateVelocity * h per step, so skipping beyond that distance (plus 0.05 of slack)
+// changes nothing.
+class NearLimitConstraint final : public btMultiBodyJointLimitConstraint {
+ public:
+  NearLimitConstraint(btMultiBody* body, int link, double lower, double upper)
+      : btMultiBodyJointLimitConstraint(body, link, lower, upper), link_(link) {}
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    const double q = m_bodyA->getJointPos(link_);
+    const double reach = kMaxCoordinateVelocity * info.m_timeStep + 0.05;
+    if (q - m_lowerBound > reach && m_upperBound - q > reach) return;
+    btMultiBodyJointLimitConstraint::createConstraintRows(rows, data, info);
+  }
+
+ private:
+  int link_;
+};
+
 // Principal COM frame of a link: X_LC = inertial origin * R, with I = R diag(I_diag) R^T.
 void PrincipalFrame(const Inertial& in, Eigen::Isometry3d* X_LC, Eigen::Vector3d* I_diag) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(in.inertia);
@@ -169,8 +194,14 @@ struct Plant::Impl {
     int points = 0;
   };
 
+  struct Mimic {
+    int follower, leader;  // joint indices
+    double multiplier, offset;
+  };
+
   PhysicsConfig config;
   RobotDescription description;
+  std::vector<Mimic> mimic;
   std::vector<int> dof_joint;   // joint index per dof
   std::vector<Eigen::Isometry3d> X_LC, X_CL;  // per description link: principal COM frame in L, inverse
 
@@ -183,7 +214,7 @@ struct Plant::Impl {
   std::unique_ptr<btMultiBody> body;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<btMultiBodyLinkCollider*> link_collider;  // per description link, may be null
-  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits;  // joint limits and mimic gears
   std::vector<Obstacle> obstacles;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
 
@@ -275,12 +306,19 @@ struct Plant::Impl {
     const auto& links = description.links;
     const auto& joints = description.joints;
     const int n_links = static_cast<int>(links.size());
-    for (const Joint& j : joints)
-      if (j.type != JointType::kFixed && !j.mimic_joint.empty())
-        throw InputError({description.source, 0},
-                         "joint '" + j.name + "' mimics '" + j.mimic_joint +
-                             "': the plant does not enforce <mimic> couplings; allowed: freeze "
-                             "them (FreezeJoints) or model the joint as independent");
+    // Mimic followers: q_f = multiplier * q_leader + offset, enforced by a gear constraint.
+    for (std::size_t f = 0; f < joints.size(); ++f) {
+      const Joint& j = joints[f];
+      if (j.type == JointType::kFixed || j.mimic_joint.empty()) continue;
+      const int leader = description.JointIndex(j.mimic_joint);
+      if (leader < 0 || joints[leader].type == JointType::kFixed ||
+          !joints[leader].mimic_joint.empty() || !std::isfinite(j.mimic_multiplier) ||
+          !std::isfinite(j.mimic_offset))
+        throw InputError({description.source, 0}, "joint '" + j.name + "' mimic joint",
+                         j.mimic_joint, "cannot be coupled",
+                         "a movable joint that is not itself a mimic, finite multiplier/offset");
+      mimic.push_back({static_cast<int>(f), leader, j.mimic_multiplier, j.mimic_offset});
+    }
     X_LC.resize(n_links);
     X_CL.resize(n_links);
     std::vector<Eigen::Vector3d> I_diag(n_links);
@@ -344,6 +382,7 @@ struct Plant::Impl {
     body->setAngularDamping(0.0);
     body->setHasSelfCollision(false);
     body->setCanSleep(false);
+    body->setMaxCoordinateVelocity(kMaxCoordinateVelocity);
     world->addMultiBody(body.get());
 
     for (int ji : description.MovableJoints()) dof_joint.push_back(ji);
@@ -381,12 +420,48 @@ struct Plant::Impl {
       colliders.push_back(std::move(collider));
     }
 
+    // Bullet solves a multibody constraint (joint limit, mimic gear) only inside the simulation
+    // island of the collider of one of its two links: on links without a collider the island is
+    // -1 and the constraint is SILENTLY skipped (measured: a joint limit between two such links
+    // never acts). Turning island splitting off does not help (Bullet 3.24 then passes the wrong
+    // constraint count). So every link without collision geometry gets a sentinel collider, a
+    // 1 mm sphere in filter group 0 with mask 0: it never pairs with anything, reports nothing and
+    // only gives the link an island tag.
+    for (int i = 0; i < n_links; ++i) {
+      if (link_collider[i]) continue;
+      auto* sentinel = Own(new btSphereShape(1e-3));
+      auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), BulletLink(i));
+      collider->setCollisionShape(sentinel);
+      collider->setWorldTransform(ToBt(COMPose(i)));
+      collider->setUserIndex(-1);
+      collider->setActivationState(DISABLE_DEACTIVATION);
+      world->addCollisionObject(collider.get(), /*group=*/0, /*mask=*/0);
+      if (i == 0)
+        body->setBaseCollider(collider.get());
+      else
+        body->getLink(BulletLink(i)).m_collider = collider.get();
+      colliders.push_back(std::move(collider));
+    }
+
     for (int ji : dof_joint) {
       const Joint& j = joints[ji];
       if (j.type == JointType::kContinuous) continue;
-      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(body.get(),
-                                                                 BulletLink(j.child_link), j.lower,
-                                                                 j.upper);
+      auto c = std::make_unique<NearLimitConstraint>(body.get(), BulletLink(j.child_link), j.lower,
+                                                     j.upper);
+      world->addMultiBodyConstraint(c.get());
+      limits.push_back(std::move(c));
+    }
+    for (const Mimic& m : mimic) {
+      // Row: qd_f + ratio qd_l = 0 with ratio = -multiplier; position error
+      // (q_f + ratio q_l - offset) corrected by erp2 (0.2) per step.
+      auto c = std::make_unique<btMultiBodyGearConstraint>(
+          body.get(), BulletLink(joints[m.follower].child_link), body.get(),
+          BulletLink(joints[m.leader].child_link), btVector3(0, 0, 0), btVector3(0, 0, 0),
+          btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+      c->setGearRatio(-m.multiplier);
+      c->setRelativePositionTarget(m.offset);
+      c->setErp(1.0);
+      c->setMaxAppliedImpulse(1e3);
       world->addMultiBodyConstraint(c.get());
       limits.push_back(std::move(c));
     }
@@ -559,6 +634,12 @@ void Plant::SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
     const int b = m.BulletLink(m.description.joints[m.dof_joint[k]].child_link);
     m.body->setJointPos(b, q[k]);
     m.body->setJointVel(b, qd[k]);
+  }
+  for (const Impl::Mimic& c : m.mimic) {  // followers are set from their leaders
+    const int bl = m.BulletLink(m.description.joints[c.leader].child_link);
+    const int bf = m.BulletLink(m.description.joints[c.follower].child_link);
+    m.body->setJointPos(bf, c.multiplier * m.body->getJointPos(bl) + c.offset);
+    m.body->setJointVel(bf, c.multiplier * m.body->getJointVel(bl));
   }
   m.RefreshKinematics();
   for (auto& r : m.readings) r = ContactReading{};
