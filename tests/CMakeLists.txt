@@ -94,3 +94,7 @@ refshape_add_test(reproduce_tests
   LIBS refshape::bench)
 target_include_directories(reproduce_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_dependencies(reproduce_tests refshape)
+
+# The shipped robot files: tree, inertias, meshes closed and outward, profiles against their URDFs.
+add_test(NAME robots_check
+  COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_robots.py)
