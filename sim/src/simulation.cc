@@ -192,8 +192,15 @@ void Simulation::Impl::Setup() {
   cc.kd = Eigen::Map<const Eigen::VectorXd>(profile.kd.data(), n) * s.controller.kd_scale;
   cc.q_home = q_home;
   cc.dt = s.physics.dt;
-  if (std::string err = ValidateControllerConfig(cc, *model); !err.empty())
-    throw InputError({profile.file.string(), 0}, "controller: " + err);
+  if (std::string err = ValidateControllerConfig(cc, *model); !err.empty()) {
+    const bool scaled = s.controller.kp_scale != 1.0 || s.controller.kd_scale != 1.0;
+    throw InputError({scaled ? s.file.string() : profile.file.string(), 0},
+                     "controller: " + err +
+                         (scaled ? " (the profile's gains times controller.kp_scale = " +
+                                       Fmt(s.controller.kp_scale) + ", controller.kd_scale = " +
+                                       Fmt(s.controller.kd_scale) + ")"
+                                 : std::string()));
+  }
   controller.emplace(*model, cc);
 
   trajectory.emplace(s.trajectory.start, s.trajectory.end, s.trajectory.MotionDuration(), s.trajectory.hold);
