@@ -5,7 +5,6 @@
 #include <cmath>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
@@ -125,12 +124,11 @@ struct RobotModel::Impl {
   std::unique_ptr<KDL::TreeFkSolverPos_recursive> fk;
   std::unique_ptr<KDL::TreeJntToJacSolver> jac;
   std::unique_ptr<KDL::TreeIdSolver_RNE> rne_gravity;    // gravity g_B
-  // When the tree is a single chain (e.g. an arm whose frozen hand was lumped, LumpFixedLinks), the
-  // chain RNE gives the same G(q) several times faster: KDL's tree solver walks std::maps keyed by
-  // segment name, the chain solver plain vectors.
+  // When the tree is a single chain (e.g. an arm whose frozen hand was lumped, LumpFixedLinks), KDL's
+  // chain FK/Jacobian solvers and ChainStaticGravity give the same results several times faster: the
+  // tree solvers walk std::maps keyed by segment name.
   KDL::Chain chain;
-  std::unique_ptr<KDL::ChainIdSolver_RNE> chain_gravity;
-  mutable KDL::Wrenches chain_wrenches;
+  bool is_chain = false;  // then G(q) comes from ChainStaticGravity
   std::unique_ptr<KDL::ChainFkSolverPos_recursive> chain_fk;
   std::unique_ptr<KDL::ChainJntToJacSolver> chain_jac;
   std::vector<int> chain_position;  // per link index: 1-based segment count in `chain`, 0 = not on it
@@ -145,23 +143,29 @@ struct RobotModel::Impl {
   void BuildGravitySolver() {
     const Eigen::Vector3d g_B = options.X_WB.linear().transpose() * options.gravity_W;
     rne_gravity = std::make_unique<KDL::TreeIdSolver_RNE>(tree, ToKdl(g_B));
-    chain_gravity.reset();
+    is_chain = false;
     chain_fk.reset();
     chain_jac.reset();
     // A chain: every segment has at most one child, and the chain's joints are the dofs in order.
-    bool is_chain = true;
+    bool single_path = true;
     std::string tip = tree.getRootSegment()->first;
-    for (auto it = tree.getRootSegment(); is_chain;) {
+    for (auto it = tree.getRootSegment(); single_path;) {
       const auto& children = GetTreeElementChildren(it->second);
       if (children.empty()) break;
-      if (children.size() > 1) is_chain = false;
+      if (children.size() > 1) single_path = false;
       it = children.front();
       tip = it->first;
     }
-    if (is_chain && tree.getChain(tree.getRootSegment()->first, tip, chain) &&
+    if (single_path && tree.getChain(tree.getRootSegment()->first, tip, chain) &&
         chain.getNrOfJoints() == tree.getNrOfJoints()) {
-      chain_gravity = std::make_unique<KDL::ChainIdSolver_RNE>(chain, ToKdl(g_B));
-      chain_wrenches.assign(chain.getNrOfSegments(), KDL::Wrench::Zero());
+      is_chain = true;
+      g_B_kdl = ToKdl(g_B);
+      scratch_axis.assign(chain.getNrOfJoints(), KDL::Vector::Zero());
+      scratch_origin.assign(chain.getNrOfJoints(), KDL::Vector::Zero());
+      scratch_revolute.assign(chain.getNrOfJoints(), false);
+      scratch_segment.assign(chain.getNrOfJoints(), 0);
+      scratch_moment.assign(chain.getNrOfSegments(), KDL::Vector::Zero());
+      scratch_mass.assign(chain.getNrOfSegments(), 0.0);
       chain_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain);
       chain_jac = std::make_unique<KDL::ChainJntToJacSolver>(chain);
       chain_position.assign(segment_names.size(), 0);
@@ -170,6 +174,55 @@ struct RobotModel::Impl {
           if (segment_names[l] == chain.getSegment(i).getName()) chain_position[l] = static_cast<int>(i) + 1;
     }
   }
+
+  // G(q) of a chain in one forward and one backward pass (no velocities, no spatial algebra): with
+  // o_j, a_j the origin and axis of joint j, m_i, c_i the mass and centre of mass of segment i, all
+  // in the base frame B, and g_B the gravity,
+  //   revolute  G_j = -a_j . ((S_j - M_j o_j) x g_B),   prismatic  G_j = -a_j . (M_j g_B),
+  //   M_j = sum_{i >= j} m_i,  S_j = sum_{i >= j} m_i c_i.
+  // Equal to KDL's RNE with q' = q'' = 0 (tests/sim: gravity vs the potential's gradient, lumped vs
+  // full model), several times cheaper.
+  void ChainStaticGravity(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> tau) const {
+    const unsigned ns = chain.getNrOfSegments();
+    KDL::Frame F = KDL::Frame::Identity();
+    unsigned jn = 0;
+    for (unsigned i = 0; i < ns; ++i) {
+      const KDL::Segment& seg = chain.getSegment(i);
+      const KDL::Joint& joint = seg.getJoint();
+      const bool moves = joint.getType() != KDL::Joint::None;
+      if (moves) {
+        scratch_axis[jn] = F.M * joint.JointAxis();
+        scratch_origin[jn] = F * joint.JointOrigin();
+        scratch_revolute[jn] = joint.getType() == KDL::Joint::RotAxis || joint.getType() == KDL::Joint::RotX ||
+                               joint.getType() == KDL::Joint::RotY || joint.getType() == KDL::Joint::RotZ;
+        scratch_segment[jn] = i;
+      }
+      F = F * seg.pose(moves ? q[jn] : 0.0);
+      const double m = seg.getInertia().getMass();
+      scratch_mass[i] = m;
+      scratch_moment[i] = m * (F * seg.getInertia().getCOG());
+      if (moves) ++jn;
+    }
+    // Backward: M and S from the tip down to each joint's segment.
+    double M = 0.0;
+    KDL::Vector S = KDL::Vector::Zero();
+    int j = static_cast<int>(jn) - 1;
+    for (int i = static_cast<int>(ns) - 1; i >= 0; --i) {
+      M += scratch_mass[static_cast<unsigned>(i)];
+      S += scratch_moment[static_cast<unsigned>(i)];
+      while (j >= 0 && scratch_segment[static_cast<unsigned>(j)] == static_cast<unsigned>(i)) {
+        const unsigned u = static_cast<unsigned>(j);
+        tau[j] = scratch_revolute[u] ? -KDL::dot(scratch_axis[u], (S - M * scratch_origin[u]) * g_B_kdl)
+                                     : -KDL::dot(scratch_axis[u], M * g_B_kdl);
+        --j;
+      }
+    }
+  }
+  mutable std::vector<KDL::Vector> scratch_axis, scratch_origin, scratch_moment;
+  mutable std::vector<double> scratch_mass;
+  mutable std::vector<unsigned> scratch_segment;
+  mutable std::vector<bool> scratch_revolute;
+  KDL::Vector g_B_kdl = KDL::Vector::Zero();
 
   void Load(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     assert(q.size() == q_kdl.data.size());
@@ -356,10 +409,12 @@ void RobotModel::Gravity(const Eigen::Ref<const Eigen::VectorXd>& q,
   const Impl& m = *impl_;
   assert(tau_g.size() == num_dofs());
   m.Load(q);
+  if (m.is_chain) {
+    m.ChainStaticGravity(q, tau_g);
+    return;
+  }
   [[maybe_unused]] const int rc =
-      m.chain_gravity
-          ? m.chain_gravity->CartToJnt(m.q_kdl, m.zeros, m.zeros, m.chain_wrenches, m.tau_kdl)
-          : m.rne_gravity->CartToJnt(m.q_kdl, m.zeros, m.zeros, m.no_wrenches, m.tau_kdl);
+      m.rne_gravity->CartToJnt(m.q_kdl, m.zeros, m.zeros, m.no_wrenches, m.tau_kdl);
   assert(rc >= 0);
   tau_g = m.tau_kdl.data;
 }

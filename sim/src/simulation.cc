@@ -284,7 +284,9 @@ SimulationResult Simulation::Run() {
   RunRecord& rec = result.record;
   rec.dt = dt;
   rec.joint_names = m.facts.joint_names;
-  rec.Reserve(static_cast<std::size_t>(n_ticks));
+  // Sized (not just reserved) up front: the pages are touched here, at set-up, not by the first write
+  // of each page inside the tick loop. Trimmed to what was recorded at the end.
+  rec.Resize(static_cast<std::size_t>(n_ticks));
   for (const SceneBody& b : m.scene) result.poses.bodies.push_back(b.name);
   if (pose_every > 0)
     result.poses.data.reserve(static_cast<std::size_t>(n_ticks / pose_every + 1) * (1 + 7 * m.scene.size()));
@@ -366,11 +368,12 @@ SimulationResult Simulation::Run() {
     const Eigen::VectorXd& tau = m.controller->tau();
 
     // record (before the step: everything at time t)
-    rec.ticks.push_back(k);
+    rec.ticks[static_cast<std::size_t>(i)] = k;
     for (int j = 0; j < n; ++j) {
-      rec.q.push_back(q[j]);
-      rec.q_ref.push_back((*q_ref)[j]);
-      rec.tau.push_back(tau[j]);
+      const std::size_t at = static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j);
+      rec.q[at] = q[j];
+      rec.q_ref[at] = (*q_ref)[j];
+      rec.tau[at] = tau[j];
     }
     if (pose_every > 0 && i % pose_every == 0) {
       auto& d = result.poses.data;
@@ -411,6 +414,7 @@ SimulationResult Simulation::Run() {
     if (!result.ok()) break;
   }
 
+  rec.Resize(static_cast<std::size_t>(ticks_done));
   result.simulated_time = ticks_done * dt;
   MetricsOptions mo;
   mo.iso_region = s.obstacle.type == "forearm" ? "lower_arm" : "none";

@@ -1,5 +1,5 @@
 // RunRecord: everything a run recorded, tick by tick (in memory; written by run_writer.h).
-// Preallocated for the whole run, so recording allocates nothing in the tick loop.
+// Sized for the whole run at set-up, so recording allocates (and page-faults) nothing in the tick loop.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,11 +27,11 @@ struct RunRecord {
   std::vector<TickSample> ticks;
   std::vector<double> q, q_ref, tau;     // ticks.size() x joint_names.size(), row-major
   double dt = 1e-3;
-  void Reserve(std::size_t n_ticks) {
-    ticks.reserve(n_ticks);
-    q.reserve(n_ticks * joint_names.size());
-    q_ref.reserve(n_ticks * joint_names.size());
-    tau.reserve(n_ticks * joint_names.size());
+  void Resize(std::size_t n_ticks) {
+    ticks.resize(n_ticks);
+    q.resize(n_ticks * joint_names.size());
+    q_ref.resize(n_ticks * joint_names.size());
+    tau.resize(n_ticks * joint_names.size());
   }
 };
 
