@@ -5,6 +5,7 @@ function(refshape_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main refshape::warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     REFSHAPE_BINARY="$<TARGET_FILE:refshape>")

@@ -1,6 +1,8 @@
 // ReferenceShaper::Step allocates nothing: the global operator new is replaced by a counting one.
 #include <gtest/gtest.h>
 
+#include "common/counting_new.h"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -8,24 +10,7 @@
 
 #include "refshape/shaper/reference_shaper.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
 
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace refshape::shaper {
 namespace {
@@ -39,18 +24,18 @@ TEST(ReferenceShaperRealTime, StepDoesNotAllocate) {
   std::vector<Vec3> forces(20000);
   for (auto& v : forces) v = Vec3(f(rng), f(rng), f(rng));
   // The counter works (a sanity check, so the test cannot pass vacuously).
-  const long before_sanity = g_allocations.load();
+  const long before_sanity = refshape::testing::NewCalls();
   void* probe = ::operator new(16);  // a direct call cannot be elided
   ::operator delete(probe);
-  ASSERT_EQ(g_allocations.load() - before_sanity, 1);
+  ASSERT_EQ(refshape::testing::NewCalls() - before_sanity, 1);
 
-  const long before = g_allocations.load();
+  const long before = refshape::testing::NewCalls();
   Vec3 acc = Vec3::Zero();
   for (std::size_t i = 0; i < forces.size(); ++i) {
     if (i == 10000) shaper.Reset();
     acc += shaper.Step(static_cast<double>(i) * 1e-3, Vec3(0.1, 0.2, 0.3), i > 50 ? forces[i] : Vec3::Zero());
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(refshape::testing::NewCalls() - before, 0);
   EXPECT_TRUE(acc.allFinite());
 }
 

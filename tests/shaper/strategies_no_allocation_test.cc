@@ -2,6 +2,8 @@
 // a counting one (its own program, as tests/shaper/no_allocation_test.cc).
 #include <gtest/gtest.h>
 
+#include "common/counting_new.h"
+
 #include <atomic>
 #include <cstdlib>
 #include <memory>
@@ -11,24 +13,7 @@
 
 #include "refshape/shaper/reference_strategy.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
 
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace refshape::shaper {
 namespace {
@@ -47,13 +32,13 @@ TEST(ReferenceStrategyRealTime, StepAndResetDoNotAllocate) {
     strategies.push_back(MakeReferenceStrategy(p));
   }
   // The counter works (so that the test cannot pass vacuously).
-  const long before_sanity = g_allocations.load();
+  const long before_sanity = refshape::testing::NewCalls();
   void* probe = ::operator new(16);
   ::operator delete(probe);
-  ASSERT_EQ(g_allocations.load() - before_sanity, 1);
+  ASSERT_EQ(refshape::testing::NewCalls() - before_sanity, 1);
 
   for (auto& s : strategies) {
-    const long before = g_allocations.load();
+    const long before = refshape::testing::NewCalls();
     Vec3 acc = Vec3::Zero();
     for (std::size_t i = 0; i < forces.size(); ++i) {
       if (i == 10000) s->Reset();
@@ -62,7 +47,7 @@ TEST(ReferenceStrategyRealTime, StepAndResetDoNotAllocate) {
                      Vec3(0.1, 0.2 - 1e-5 * static_cast<double>(i), 0.3),
                      in_contact ? forces[i] : Vec3::Zero());
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << s->name();
+    EXPECT_EQ(refshape::testing::NewCalls() - before, 0) << s->name();
     EXPECT_TRUE(acc.allFinite()) << s->name();
     EXPECT_TRUE(s->detected()) << s->name();  // the contact paths were exercised
     EXPECT_EQ(s->t_detect(), 12001 * 1e-3) << s->name();

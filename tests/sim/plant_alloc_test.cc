@@ -4,6 +4,8 @@
 #include <LinearMath/btAlignedAllocator.h>
 #include <gtest/gtest.h>
 
+#include "common/counting_new.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -16,7 +18,7 @@
 #include "refshape/sim/urdf_loader.h"
 
 namespace {
-std::atomic<long> g_new{0}, g_bullet{0};
+std::atomic<long> g_bullet{0};
 
 void* CountingBulletAlloc(size_t n) {
   g_bullet.fetch_add(1, std::memory_order_relaxed);
@@ -25,20 +27,6 @@ void* CountingBulletAlloc(size_t n) {
 void BulletFree(void* p) { std::free(p); }
 }  // namespace
 
-void* operator new(std::size_t n) {
-  g_new.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_new.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace refshape::sim {
 namespace {
@@ -83,18 +71,18 @@ TEST(PlantRealTime, StepDoesNotAllocateInSteadyState) {
   };
   for (int s = 0; s < 200; ++s) step();  // Bullet sizes its pools and solver arrays
   // The counters work (so that the test cannot pass vacuously).
-  const long sanity = g_new.load();
+  const long sanity = refshape::testing::NewCalls();
   ::operator delete(::operator new(16));  // a direct call cannot be elided
-  ASSERT_EQ(g_new.load() - sanity, 1);
+  ASSERT_EQ(refshape::testing::NewCalls() - sanity, 1);
   ASSERT_GT(g_bullet.load(), 0);
 
   // (1) t = 0.2 .. 1.0 s: only the sensor touches the box.
-  long new0 = g_new.load(), bullet0 = g_bullet.load();
+  long new0 = refshape::testing::NewCalls(), bullet0 = g_bullet.load();
   while (plant.time() < kStart - 1e-9) {
     step();
     ASSERT_TRUE(plant.LinkContact(sensor).in_contact);
   }
-  EXPECT_EQ(g_new.load() - new0, 0);
+  EXPECT_EQ(refshape::testing::NewCalls() - new0, 0);
   EXPECT_EQ(g_bullet.load() - bullet0, 0);
 
   // (2) First swing: growth allowed. Later swings: no operator new, and Bullet allocates only the
@@ -110,14 +98,14 @@ TEST(PlantRealTime, StepDoesNotAllocateInSteadyState) {
   long swing_bullet[2] = {0, 0}, swing_new[2] = {0, 0};
   int touching_steps[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
-    new0 = g_new.load();
+    new0 = refshape::testing::NewCalls();
     bullet0 = g_bullet.load();
     while (plant.time() < kStart + (k + 2) * kPeriod - 1e-9) {
       step();
       touching_steps[k] += plant.ObstacleContact(arm).in_contact ? 1 : 0;
     }
     swing_bullet[k] = g_bullet.load() - bullet0;
-    swing_new[k] = g_new.load() - new0;
+    swing_new[k] = refshape::testing::NewCalls() - new0;
   }
   EXPECT_EQ(swing_new[0], 0);
   EXPECT_EQ(swing_new[1], 0);
