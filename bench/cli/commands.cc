@@ -60,6 +60,12 @@ int Run(const RunArgs& a) {
                scenario.strategy.type.c_str(), r.status.c_str(), Num(m.peak_force, "%.3f").c_str(),
                Num(m.after_contact_displacement, "%.4f").c_str(), m.recontacts, r.simulated_time,
                r.wall_time, r.wall_time > 0 ? r.simulated_time / r.wall_time : 0.0, out.c_str());
+  if (a.video) {
+    RenderCommandOptions v;
+    v.run_dir = out.string();
+    v.out = (out / "video.mp4").string();
+    RunRenderCommand(v);
+  }
   return r.ok() ? 0 : 1;
 }
 

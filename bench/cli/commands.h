@@ -17,6 +17,7 @@ struct RunArgs {
   std::vector<std::string> sets;  // key.path=VALUE
   std::string out;                // default: runs/<scenario name>
   std::string command_line;
+  bool video = false;             // also render RUN_DIR/video.mp4 (refshape render's defaults)
 };
 int Run(const RunArgs& args);
 

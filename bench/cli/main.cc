@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   run->add_option("scenario", run_args.scenario, "Scenario YAML")->required();
   run->add_option("--set", run_args.sets, "Override a scenario key: key.path=VALUE (YAML flow value)");
   run->add_option("--out", run_args.out, "Output folder (default: runs/<scenario name>)");
+  run->add_flag("--video", run_args.video, "Also render RUN_DIR/video.mp4 (as `refshape render` does)");
 
   refshape::bench::SweepCommandOptions sweep_args;
   CLI::App* sweep = app.add_subcommand("sweep", "Run a parameter sweep in parallel, resumable");

@@ -36,6 +36,14 @@ TEST(RunCli, WritesTheRunFolderAndRepeatsExactlyFromTheResolvedScenario) {
   EXPECT_EQ(d.Read("mine/notes.txt"), "keep me");
 }
 
+TEST(RunCli, VideoShortcutRendersTheRun) {
+  ScratchDir d("run_cli_video");
+  const CliResult r = RunRefshape({"run", kWood, "--set", "duration=0.3", "--out", (d / "v").string(), "--video"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(fs::file_size(d / "v" / "video.mp4"), 1000u);
+  EXPECT_NE(r.err.find("refshape render:"), std::string::npos) << r.err;
+}
+
 TEST(RunCli, ADivergingRunExitsOneWithTheReasonAndKeepsItsRecord) {
   ScratchDir d("run_cli_div");
   // Stiffer position gains than the arm's coupled dynamics allow at 1 kHz (each joint alone passes
