@@ -59,7 +59,6 @@ struct Simulation::Impl {
   std::vector<int> scene_links;  // description link of each scene body (-1: the obstacle)
   std::string sensor_body;
   Facts facts;
-  TickProbe probe;
 
   void Setup();
   Eigen::VectorXd SolveStatic(const Eigen::VectorXd& q0, const Eigen::Vector3d& p, double* error);
@@ -265,11 +264,6 @@ Simulation::~Simulation() = default;
 const std::vector<SceneBody>& Simulation::scene() const { return impl_->scene; }
 const std::string& Simulation::sensor_body() const { return impl_->sensor_body; }
 const Simulation::Facts& Simulation::facts() const { return impl_->facts; }
-void Simulation::SetTickProbe(TickProbe probe) { impl_->probe = std::move(probe); }
-Eigen::VectorXd Simulation::PlantQ() const { return impl_->plant->q(); }
-Eigen::Vector3d Simulation::PlantPointPosition() const {
-  return impl_->plant->LinkPose(impl_->controlled_link) * impl_->profile.controlled_offset;
-}
 
 SimulationResult Simulation::Run() {
   Impl& m = *impl_;
@@ -393,7 +387,6 @@ SimulationResult Simulation::Run() {
     result.physics_time +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
     ++ticks_done;
-    if (m.probe) m.probe(i, t);
 
     // divergence
     if (!m.plant->StateFinite() || !tau.allFinite()) {

@@ -13,7 +13,6 @@
 // beyond what a real robot measures (q, q', the sensor forces).
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <string>
 
@@ -57,14 +56,6 @@ class Simulation {
     std::vector<std::string> joint_names;
   };
   const Facts& facts() const;
-
-  // A hook called after every tick (tests use it to probe the plant); nullptr by default.
-  using TickProbe = std::function<void(int tick, double t)>;
-  void SetTickProbe(TickProbe probe);
-
-  // Access for validation tests (read-only views of the plant's state at the current tick).
-  Eigen::VectorXd PlantQ() const;
-  Eigen::Vector3d PlantPointPosition() const;
 
  private:
   struct Impl;
