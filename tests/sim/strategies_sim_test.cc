@@ -131,3 +131,22 @@ TEST(ShippedScenarios, AllLoadAndSetUp) {
 
 }  // namespace
 }  // namespace refshape::sim
+
+namespace refshape::sim {
+namespace {
+
+// Any URDF with a profile works the same way: the bare arm with a tool sensor (robots/lwr4plus).
+TEST(ShippedScenarios, TheBareArmWithAToolSensorRunsTheSameScenario) {
+  const std::filesystem::path root = std::filesystem::path(REFSHAPE_SOURCE_DIR) / "scenarios";
+  const Scenario s = LoadScenario(root / "wood_contact.yaml",
+                                  {ParseOverride("robot=../robots/lwr4plus/profile.yaml"), ParseOverride("duration=3")});
+  const SimulationResult r = Simulation(s).Run();
+  ASSERT_TRUE(r.ok()) << r.status;
+  EXPECT_LT(r.metrics.tracking_rms_before_contact, 1e-3);
+  EXPECT_FALSE(std::isnan(r.metrics.t_detect));
+  EXPECT_GT(r.metrics.peak_force_axis.y(), 0.9 * r.metrics.peak_force);  // the surface normal
+  EXPECT_LT(r.metrics.peak_force, 50.0);
+}
+
+}  // namespace
+}  // namespace refshape::sim
