@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -40,14 +41,18 @@ void Flatten(const YAML::Node& node, const std::string& name, FlatMetrics& out) 
   }
 }
 
-std::string Cell(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
+// Appends one CSV cell, quoted (RFC 4180) only when it has to be.
+void AppendCell(std::string& out, const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) {
+    out += s;
+    return;
   }
-  return q + "\"";
+  out += '"';
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  out += '"';
 }
 
 }  // namespace
@@ -81,26 +86,36 @@ std::string SummaryCsv(const std::vector<std::string>& axis_keys,
   std::vector<std::string> columns;
   std::map<std::string, std::size_t> column_of;
   for (const SummaryRow& r : rows)
-    for (const auto& [name, value] : r.metrics.values)
+    for (std::size_t m = 0; m < r.metrics.values.size(); ++m) {
+      const std::string& name = r.metrics.values[m].first;
+      if (m < columns.size() && columns[m] == name) continue;  // the usual case: same order
       if (column_of.emplace(name, columns.size()).second) columns.push_back(name);
+    }
 
-  std::ostringstream os;
-  os << "index,run,status";
-  for (const std::string& k : axis_keys) os << ',' << Cell(k);
-  for (const std::string& c : columns) os << ',' << Cell(c);
-  os << '\n';
-  std::vector<std::string> cells(columns.size());
+  std::string out = "index,run,status";
+  for (const std::string& k : axis_keys) AppendCell(out += ',', k);
+  for (const std::string& c : columns) AppendCell(out += ',', c);
+  out += '\n';
+  std::vector<const std::string*> cells(columns.size());
+  const std::string empty;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const SummaryRow& r = rows[i];
-    os << i << ',' << Cell(r.run) << ',' << Cell(r.status);
+    out += std::to_string(i);
+    AppendCell(out += ',', r.run);
+    AppendCell(out += ',', r.status);
     for (std::size_t a = 0; a < axis_keys.size(); ++a)
-      os << ',' << Cell(a < r.axis_values.size() ? r.axis_values[a] : "");
-    for (std::string& c : cells) c.clear();
-    for (const auto& [name, value] : r.metrics.values) cells[column_of.at(name)] = value;
-    for (const std::string& c : cells) os << ',' << Cell(c);
-    os << '\n';
+      AppendCell(out += ',', a < r.axis_values.size() ? r.axis_values[a] : empty);
+    std::fill(cells.begin(), cells.end(), &empty);
+    for (std::size_t m = 0; m < r.metrics.values.size(); ++m) {
+      const auto& [name, value] = r.metrics.values[m];
+      // Usually every run has the same metrics in the same order: skip the lookup then.
+      const std::size_t c = m < columns.size() && columns[m] == name ? m : column_of.at(name);
+      cells[c] = &value;
+    }
+    for (const std::string* c : cells) AppendCell(out += ',', *c);
+    out += '\n';
   }
-  return os.str();
+  return out;
 }
 
 }  // namespace refshape::bench

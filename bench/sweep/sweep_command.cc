@@ -219,9 +219,9 @@ void RemovePartials(const fs::path& runs, const std::string& name) {
 // ----------------------------------------------------------------------------------
 
 struct PointState {
-  std::string name;  // NNNN
-  SummaryRow row;
-  bool complete = false;  // has a result (ok, diverged or failed) from this or an earlier sweep
+  std::string name;           // NNNN
+  SummaryRow* row = nullptr;  // in Sweep::rows_ (its summary row)
+  bool complete = false;      // has a result (ok, diverged or failed) from this or an earlier sweep
 };
 
 struct Running {
@@ -271,6 +271,7 @@ class Sweep {
   double timeout_ = 0.0;
   int jobs_ = 1;
   std::vector<std::string> axis_keys_;
+  std::vector<SummaryRow> rows_;  // sized once, in Prepare(); PointState::row points here
   std::vector<PointState> state_;
   std::vector<Running> running_;
   std::size_t skipped_ = 0, finished_now_ = 0, failed_now_ = 0;
@@ -285,13 +286,15 @@ void Sweep::Prepare() {
   fs::create_directories(pts);
   int width = 4;
   for (std::size_t n = points_.size(); n > 9999; n /= 10) ++width;
+  rows_.resize(points_.size());
   state_.resize(points_.size());
   for (std::size_t i = 0; i < points_.size(); ++i) {
     PointState& s = state_[i];
+    s.row = &rows_[i];
     s.name = Padded(i, width);
-    s.row.run = "runs/" + s.name;
+    s.row->run = "runs/" + s.name;
     for (std::size_t a = 0; a < spec_.axes.size(); ++a)
-      s.row.axis_values.push_back(spec_.axes[a].values[points_[i].value_index[a]]);
+      s.row->axis_values.push_back(spec_.axes[a].values[points_[i].value_index[a]]);
     RemovePartials(runs, s.name);
     const fs::path run = runs / s.name, point_file = pts / (s.name + ".yaml");
     std::error_code ec;
@@ -309,15 +312,15 @@ void Sweep::Prepare() {
       s.complete = true;
       ++skipped_;
       try {
-        s.row.metrics = ReadFlatMetrics(run / "metrics.json");
-        s.row.status = s.row.metrics.status.empty() ? "failed: metrics.json has no status"
-                                                    : s.row.metrics.status;
+        s.row->metrics = ReadFlatMetrics(run / "metrics.json");
+        s.row->status = s.row->metrics.status.empty() ? "failed: metrics.json has no status"
+                                                      : s.row->metrics.status;
       } catch (const std::exception& e) {
-        s.row.status = std::string("failed: ") + e.what();
+        s.row->status = std::string("failed: ") + e.what();
       }
     } else {
       if (fs::exists(run, ec)) fs::remove_all(run, ec);  // not a complete run: redo it
-      s.row.status = "pending";
+      s.row->status = "pending";
     }
   }
 }
@@ -334,7 +337,7 @@ void Sweep::Launch(std::size_t i) {
     r.child = std::make_unique<ChildProcess>(argv, dir_ / "runs" / (s.name + ".log"));
   } catch (const std::exception& e) {
     s.complete = true;
-    s.row.status = std::string("failed: ") + e.what();
+    s.row->status = std::string("failed: ") + e.what();
     ++finished_now_;
     ++failed_now_;
     WriteSummary();
@@ -353,21 +356,21 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
   RemovePartials(dir_ / "runs", s.name);
   const bool folder = fs::exists(run / "manifest.json", ec);
   if (StopRequested() && !folder) {
-    s.row.status = "pending";  // interrupted: redone on resume
+    s.row->status = "pending";  // interrupted: redone on resume
     return;
   }
   s.complete = true;
   ++finished_now_;
-  s.row.metrics = {};
+  s.row->metrics = {};
   if (folder) {
     try {
-      s.row.metrics = ReadFlatMetrics(run / "metrics.json");
-      s.row.status = s.row.metrics.status;
-      if (s.row.status.empty()) s.row.status = "failed: metrics.json has no status";
-      if (s.row.status == "ok" && (exit.signaled || exit.code != 0))
-        s.row.status = "failed: " + exit.Describe() + " after writing its run folder";
+      s.row->metrics = ReadFlatMetrics(run / "metrics.json");
+      s.row->status = s.row->metrics.status;
+      if (s.row->status.empty()) s.row->status = "failed: metrics.json has no status";
+      if (s.row->status == "ok" && (exit.signaled || exit.code != 0))
+        s.row->status = "failed: " + exit.Describe() + " after writing its run folder";
     } catch (const std::exception& e) {
-      s.row.status = std::string("failed: ") + e.what();
+      s.row->status = std::string("failed: ") + e.what();
     }
   } else {
     char limit[32];
@@ -376,9 +379,9 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
         r.timed_out ? std::string("timeout after ") + limit + " s" : exit.Describe();
     if (!exit.signaled && exit.code == 0) reason += " without writing its run folder";
     const std::string last = LastLine(log);
-    s.row.status = "failed: " + reason + (last.empty() ? "" : ": " + last);
+    s.row->status = "failed: " + reason + (last.empty() ? "" : ": " + last);
   }
-  if (s.row.status != "ok") ++failed_now_;
+  if (s.row->status != "ok") ++failed_now_;
   WriteSummary();
   Progress(&s, seconds);
 }
@@ -395,16 +398,13 @@ void Sweep::Terminate(bool kill_now) {
 }
 
 void Sweep::WriteSummary() {
-  std::vector<SummaryRow> rows;
-  rows.reserve(state_.size());
-  for (const PointState& s : state_) rows.push_back(s.row);
-  sim::WriteFileAtomically(dir_ / "summary.csv", SummaryCsv(axis_keys_, rows));
+  sim::WriteFileAtomically(dir_ / "summary.csv", SummaryCsv(axis_keys_, rows_));
 }
 
 std::size_t Sweep::CountNotOk() const {
   std::size_t n = 0;
   for (const PointState& s : state_)
-    if (s.complete && s.row.status != "ok") ++n;
+    if (s.complete && s.row->status != "ok") ++n;
   return n;
 }
 
@@ -433,7 +433,7 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
   } else if (finished) {
     std::snprintf(line, sizeof line,
                   "sweep: [%zu/%zu] run %s %s (%.1f s), %zu failed or diverged, ETA %s\n", done,
-                  state_.size(), finished->name.c_str(), finished->row.status.c_str(), run_seconds,
+                  state_.size(), finished->name.c_str(), finished->row->status.c_str(), run_seconds,
                   CountNotOk(), left == 0 ? "0:00" : Clock2(eta).c_str());
     std::fputs(line, stderr);
   }
@@ -494,9 +494,9 @@ int Sweep::Run() {
   for (const PointState& s : state_) {
     if (!s.complete)
       ++pending;
-    else if (s.row.status == "ok")
+    else if (s.row->status == "ok")
       ++ok;
-    else if (s.row.status.rfind("diverged", 0) == 0)
+    else if (s.row->status.rfind("diverged", 0) == 0)
       ++diverged;
     else
       ++failed;

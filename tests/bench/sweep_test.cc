@@ -384,7 +384,7 @@ TEST_F(SweepTest, SigtermStopsTheSweepLeavingAConsistentFolder) {
 
 TEST_F(SweepTest, SigkillOfTheSweepThenRestartCompletesEveryPointExactlyOnce) {
   SweepFile("[1, 2, 3, 4, 5, 6, 8, 9]");
-  FakeEnv env(log_, 500);
+  FakeEnv env(log_, 800);  // each orphan has most of 0.8 s left when the restart begins
   std::unique_ptr<ChildProcess> first = StartDriver(2);
   // Kill it while runs are in flight: two finished, the next two started.
   ASSERT_TRUE(WaitForLine("done", 2, 20.0));
