@@ -38,7 +38,6 @@ constexpr const char* kFormat = "refshape-sweep-1";
 constexpr auto kPollPeriod = std::chrono::milliseconds(10);
 
 // ---- signals
-// -------------------------------------------------------------------------------------
 
 volatile sig_atomic_t g_stop_signals = 0;  // SIGINT/SIGTERM received while the sweep runs
 volatile sig_atomic_t g_last_signal = 0;
@@ -77,7 +76,6 @@ bool StopRequested() { return g_stop_signals > 0; }
 void SleepPoll() { std::this_thread::sleep_for(kPollPeriod); }
 
 // ---- the folder lock
-// -----------------------------------------------------------------------------
 
 // DIR/.sweep.lock, flock()ed. The descriptor is deliberately inherited by the runs: if the sweep is
 // SIGKILLed, the lock stays held until its last orphaned run ends, so a restart can wait for them.
@@ -118,7 +116,6 @@ class FolderLock {
 };
 
 // ---- formatting
-// ----------------------------------------------------------------------------------
 
 std::string Clock2(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
@@ -139,7 +136,6 @@ std::string Padded(std::size_t i, int width) {
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 // ---- sweep.resolved.yaml
-// -------------------------------------------------------------------------
 
 std::string SweepResolvedYaml(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   YAML::Emitter e;
@@ -207,16 +203,18 @@ std::string ReadText(const fs::path& file) {
   return ss.str();
 }
 
-// Removes DIR/runs/.NNNN.partial-* (a run's folder under assembly, left by a killed run).
-void RemovePartials(const fs::path& runs, const std::string& name) {
-  const std::string prefix = "." + name + ".partial-";
+// Removes every folder a run was being assembled in (DIR/runs/.NNNN.partial-PID, see
+// sim/run_writer.h) that a killed run left behind.
+void RemovePartials(const fs::path& runs) {
   std::error_code ec;
-  for (fs::directory_iterator it(runs, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().filename().string().rfind(prefix, 0) == 0) fs::remove_all(it->path(), ec);
+  for (fs::directory_iterator it(runs, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string f = it->path().filename().string();
+    if (f.front() == '.' && f.find(".partial-") != std::string::npos)
+      fs::remove_all(it->path(), ec);
+  }
 }
 
 // ---- the engine
-// ----------------------------------------------------------------------------------
 
 struct PointState {
   std::string name;           // NNNN
@@ -274,7 +272,7 @@ class Sweep {
   std::vector<SummaryRow> rows_;  // sized once, in Prepare(); PointState::row points here
   std::vector<PointState> state_;
   std::vector<Running> running_;
-  std::size_t skipped_ = 0, finished_now_ = 0, failed_now_ = 0;
+  std::size_t skipped_ = 0, finished_now_ = 0;
   Clock::time_point t0_ = Clock::now();
   std::size_t drawn_state_ = static_cast<std::size_t>(-1);
   Clock::time_point drawn_at_{};
@@ -286,6 +284,7 @@ void Sweep::Prepare() {
   fs::create_directories(pts);
   int width = 4;
   for (std::size_t n = points_.size(); n > 9999; n /= 10) ++width;
+  RemovePartials(runs);  // one scan, not one per point
   rows_.resize(points_.size());
   state_.resize(points_.size());
   for (std::size_t i = 0; i < points_.size(); ++i) {
@@ -295,7 +294,6 @@ void Sweep::Prepare() {
     s.row->run = "runs/" + s.name;
     for (std::size_t a = 0; a < spec_.axes.size(); ++a)
       s.row->axis_values.push_back(spec_.axes[a].values[points_[i].value_index[a]]);
-    RemovePartials(runs, s.name);
     const fs::path run = runs / s.name, point_file = pts / (s.name + ".yaml");
     std::error_code ec;
     const bool done = fs::exists(run / "manifest.json", ec);
@@ -339,7 +337,6 @@ void Sweep::Launch(std::size_t i) {
     s.complete = true;
     s.row->status = std::string("failed: ") + e.what();
     ++finished_now_;
-    ++failed_now_;
     WriteSummary();
     Progress(&s, 0.0);
     return;
@@ -353,7 +350,8 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
   const fs::path log = dir_ / "runs" / (s.name + ".log");
   const double seconds = Seconds(Clock::now() - r.started);
   std::error_code ec;
-  RemovePartials(dir_ / "runs", s.name);
+  // The run assembles its folder as .NNNN.partial-<its pid> (sim/run_writer.h): remove a leftover.
+  fs::remove_all(dir_ / "runs" / ("." + s.name + ".partial-" + std::to_string(r.child->pid())), ec);
   const bool folder = fs::exists(run / "manifest.json", ec);
   if (StopRequested() && !folder) {
     s.row->status = "pending";  // interrupted: redone on resume
@@ -381,7 +379,6 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
     const std::string last = LastLine(log);
     s.row->status = "failed: " + reason + (last.empty() ? "" : ": " + last);
   }
-  if (s.row->status != "ok") ++failed_now_;
   WriteSummary();
   Progress(&s, seconds);
 }
@@ -487,6 +484,7 @@ int Sweep::Run() {
       ++k;
     }
   }
+  if (interrupted) RemovePartials(dir_ / "runs");  // also any a run's own children left
   WriteSummary();
   if (tty_) std::fputs("\n", stderr);
 
