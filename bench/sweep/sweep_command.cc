@@ -421,6 +421,9 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
     if (!finished && state == drawn_state_ && now - drawn_at_ < std::chrono::seconds(1)) return;
     drawn_state_ = state;
     drawn_at_ = now;
+    if (finished && finished->row->status != "ok")  // a failure keeps a line of its own
+      std::fprintf(stderr, "\r\033[Ksweep: run %s %s\n", finished->name.c_str(),
+                   finished->row->status.c_str());
     std::snprintf(
         line, sizeof line,
         "\rsweep: %zu/%zu done, %zu failed or diverged, %zu running, %s elapsed, ETA %s\033[K",
