@@ -38,7 +38,6 @@ constexpr const char* kFormat = "refshape-sweep-1";
 constexpr auto kPollPeriod = std::chrono::milliseconds(10);
 
 // ---- signals
-// -------------------------------------------------------------------------------------
 
 volatile sig_atomic_t g_stop_signals = 0;  // SIGINT/SIGTERM received while the sweep runs
 volatile sig_atomic_t g_last_signal = 0;
@@ -77,7 +76,6 @@ bool StopRequested() { return g_stop_signals > 0; }
 void SleepPoll() { std::this_thread::sleep_for(kPollPeriod); }
 
 // ---- the folder lock
-// -----------------------------------------------------------------------------
 
 // DIR/.sweep.lock, flock()ed. The descriptor is deliberately inherited by the runs: if the sweep is
 // SIGKILLed, the lock stays held until its last orphaned run ends, so a restart can wait for them.
@@ -118,7 +116,6 @@ class FolderLock {
 };
 
 // ---- formatting
-// ----------------------------------------------------------------------------------
 
 std::string Clock2(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
@@ -139,7 +136,6 @@ std::string Padded(std::size_t i, int width) {
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 // ---- sweep.resolved.yaml
-// -------------------------------------------------------------------------
 
 std::string SweepResolvedYaml(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   YAML::Emitter e;
@@ -207,21 +203,23 @@ std::string ReadText(const fs::path& file) {
   return ss.str();
 }
 
-// Removes DIR/runs/.NNNN.partial-* (a run's folder under assembly, left by a killed run).
-void RemovePartials(const fs::path& runs, const std::string& name) {
-  const std::string prefix = "." + name + ".partial-";
+// Removes every folder a run was being assembled in (DIR/runs/.NNNN.partial-PID, see
+// sim/run_writer.h) that a killed run left behind.
+void RemovePartials(const fs::path& runs) {
   std::error_code ec;
-  for (fs::directory_iterator it(runs, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().filename().string().rfind(prefix, 0) == 0) fs::remove_all(it->path(), ec);
+  for (fs::directory_iterator it(runs, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string f = it->path().filename().string();
+    if (f.front() == '.' && f.find(".partial-") != std::string::npos)
+      fs::remove_all(it->path(), ec);
+  }
 }
 
 // ---- the engine
-// ----------------------------------------------------------------------------------
 
 struct PointState {
-  std::string name;  // NNNN
-  SummaryRow row;
-  bool complete = false;  // has a result (ok, diverged or failed) from this or an earlier sweep
+  std::string name;           // NNNN
+  SummaryRow* row = nullptr;  // in Sweep::rows_ (its summary row)
+  bool complete = false;      // has a result (ok, diverged or failed) from this or an earlier sweep
 };
 
 struct Running {
@@ -271,9 +269,10 @@ class Sweep {
   double timeout_ = 0.0;
   int jobs_ = 1;
   std::vector<std::string> axis_keys_;
+  std::vector<SummaryRow> rows_;  // sized once, in Prepare(); PointState::row points here
   std::vector<PointState> state_;
   std::vector<Running> running_;
-  std::size_t skipped_ = 0, finished_now_ = 0, failed_now_ = 0;
+  std::size_t skipped_ = 0, finished_now_ = 0;
   Clock::time_point t0_ = Clock::now();
   std::size_t drawn_state_ = static_cast<std::size_t>(-1);
   Clock::time_point drawn_at_{};
@@ -285,14 +284,16 @@ void Sweep::Prepare() {
   fs::create_directories(pts);
   int width = 4;
   for (std::size_t n = points_.size(); n > 9999; n /= 10) ++width;
+  RemovePartials(runs);  // one scan, not one per point
+  rows_.resize(points_.size());
   state_.resize(points_.size());
   for (std::size_t i = 0; i < points_.size(); ++i) {
     PointState& s = state_[i];
+    s.row = &rows_[i];
     s.name = Padded(i, width);
-    s.row.run = "runs/" + s.name;
+    s.row->run = "runs/" + s.name;
     for (std::size_t a = 0; a < spec_.axes.size(); ++a)
-      s.row.axis_values.push_back(spec_.axes[a].values[points_[i].value_index[a]]);
-    RemovePartials(runs, s.name);
+      s.row->axis_values.push_back(spec_.axes[a].values[points_[i].value_index[a]]);
     const fs::path run = runs / s.name, point_file = pts / (s.name + ".yaml");
     std::error_code ec;
     const bool done = fs::exists(run / "manifest.json", ec);
@@ -309,15 +310,15 @@ void Sweep::Prepare() {
       s.complete = true;
       ++skipped_;
       try {
-        s.row.metrics = ReadFlatMetrics(run / "metrics.json");
-        s.row.status = s.row.metrics.status.empty() ? "failed: metrics.json has no status"
-                                                    : s.row.metrics.status;
+        s.row->metrics = ReadFlatMetrics(run / "metrics.json");
+        s.row->status = s.row->metrics.status.empty() ? "failed: metrics.json has no status"
+                                                      : s.row->metrics.status;
       } catch (const std::exception& e) {
-        s.row.status = std::string("failed: ") + e.what();
+        s.row->status = std::string("failed: ") + e.what();
       }
     } else {
       if (fs::exists(run, ec)) fs::remove_all(run, ec);  // not a complete run: redo it
-      s.row.status = "pending";
+      s.row->status = "pending";
     }
   }
 }
@@ -334,9 +335,8 @@ void Sweep::Launch(std::size_t i) {
     r.child = std::make_unique<ChildProcess>(argv, dir_ / "runs" / (s.name + ".log"));
   } catch (const std::exception& e) {
     s.complete = true;
-    s.row.status = std::string("failed: ") + e.what();
+    s.row->status = std::string("failed: ") + e.what();
     ++finished_now_;
-    ++failed_now_;
     WriteSummary();
     Progress(&s, 0.0);
     return;
@@ -350,24 +350,25 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
   const fs::path log = dir_ / "runs" / (s.name + ".log");
   const double seconds = Seconds(Clock::now() - r.started);
   std::error_code ec;
-  RemovePartials(dir_ / "runs", s.name);
+  // The run assembles its folder as .NNNN.partial-<its pid> (sim/run_writer.h): remove a leftover.
+  fs::remove_all(dir_ / "runs" / ("." + s.name + ".partial-" + std::to_string(r.child->pid())), ec);
   const bool folder = fs::exists(run / "manifest.json", ec);
   if (StopRequested() && !folder) {
-    s.row.status = "pending";  // interrupted: redone on resume
+    s.row->status = "pending";  // interrupted: redone on resume
     return;
   }
   s.complete = true;
   ++finished_now_;
-  s.row.metrics = {};
+  s.row->metrics = {};
   if (folder) {
     try {
-      s.row.metrics = ReadFlatMetrics(run / "metrics.json");
-      s.row.status = s.row.metrics.status;
-      if (s.row.status.empty()) s.row.status = "failed: metrics.json has no status";
-      if (s.row.status == "ok" && (exit.signaled || exit.code != 0))
-        s.row.status = "failed: " + exit.Describe() + " after writing its run folder";
+      s.row->metrics = ReadFlatMetrics(run / "metrics.json");
+      s.row->status = s.row->metrics.status;
+      if (s.row->status.empty()) s.row->status = "failed: metrics.json has no status";
+      if (s.row->status == "ok" && (exit.signaled || exit.code != 0))
+        s.row->status = "failed: " + exit.Describe() + " after writing its run folder";
     } catch (const std::exception& e) {
-      s.row.status = std::string("failed: ") + e.what();
+      s.row->status = std::string("failed: ") + e.what();
     }
   } else {
     char limit[32];
@@ -376,9 +377,8 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
         r.timed_out ? std::string("timeout after ") + limit + " s" : exit.Describe();
     if (!exit.signaled && exit.code == 0) reason += " without writing its run folder";
     const std::string last = LastLine(log);
-    s.row.status = "failed: " + reason + (last.empty() ? "" : ": " + last);
+    s.row->status = "failed: " + reason + (last.empty() ? "" : ": " + last);
   }
-  if (s.row.status != "ok") ++failed_now_;
   WriteSummary();
   Progress(&s, seconds);
 }
@@ -395,16 +395,13 @@ void Sweep::Terminate(bool kill_now) {
 }
 
 void Sweep::WriteSummary() {
-  std::vector<SummaryRow> rows;
-  rows.reserve(state_.size());
-  for (const PointState& s : state_) rows.push_back(s.row);
-  sim::WriteFileAtomically(dir_ / "summary.csv", SummaryCsv(axis_keys_, rows));
+  sim::WriteFileAtomically(dir_ / "summary.csv", SummaryCsv(axis_keys_, rows_));
 }
 
 std::size_t Sweep::CountNotOk() const {
   std::size_t n = 0;
   for (const PointState& s : state_)
-    if (s.complete && s.row.status != "ok") ++n;
+    if (s.complete && s.row->status != "ok") ++n;
   return n;
 }
 
@@ -424,6 +421,9 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
     if (!finished && state == drawn_state_ && now - drawn_at_ < std::chrono::seconds(1)) return;
     drawn_state_ = state;
     drawn_at_ = now;
+    if (finished && finished->row->status != "ok")  // a failure keeps a line of its own
+      std::fprintf(stderr, "\r\033[Ksweep: run %s %s\n", finished->name.c_str(),
+                   finished->row->status.c_str());
     std::snprintf(
         line, sizeof line,
         "\rsweep: %zu/%zu done, %zu failed or diverged, %zu running, %s elapsed, ETA %s\033[K",
@@ -433,7 +433,7 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
   } else if (finished) {
     std::snprintf(line, sizeof line,
                   "sweep: [%zu/%zu] run %s %s (%.1f s), %zu failed or diverged, ETA %s\n", done,
-                  state_.size(), finished->name.c_str(), finished->row.status.c_str(), run_seconds,
+                  state_.size(), finished->name.c_str(), finished->row->status.c_str(), run_seconds,
                   CountNotOk(), left == 0 ? "0:00" : Clock2(eta).c_str());
     std::fputs(line, stderr);
   }
@@ -487,6 +487,7 @@ int Sweep::Run() {
       ++k;
     }
   }
+  if (interrupted) RemovePartials(dir_ / "runs");  // also any a run's own children left
   WriteSummary();
   if (tty_) std::fputs("\n", stderr);
 
@@ -494,9 +495,9 @@ int Sweep::Run() {
   for (const PointState& s : state_) {
     if (!s.complete)
       ++pending;
-    else if (s.row.status == "ok")
+    else if (s.row->status == "ok")
       ++ok;
-    else if (s.row.status.rfind("diverged", 0) == 0)
+    else if (s.row->status.rfind("diverged", 0) == 0)
       ++diverged;
     else
       ++failed;
