@@ -1,5 +1,7 @@
 #include "refshape/sim/differential_ik.h"
 
+#include "refshape/shaper/number_text.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -10,15 +12,8 @@
 namespace refshape::sim {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
 std::string Range(const char* name, double v, const char* allowed) {
-  return std::string(name) + " = " + Num(v) + " is out of range: must be " + allowed;
+  return std::string(name) + " = " + shaper::ShortNumberText(v) + " is out of range: must be " + allowed;
 }
 
 }  // namespace

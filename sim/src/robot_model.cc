@@ -1,6 +1,8 @@
 // RobotDescription -> KDL::Tree and the per-tick kinematics/gravity queries (see robot_model.h).
 #include "refshape/sim/robot_model.h"
 
+#include "refshape/shaper/number_text.h"
+
 #include <cassert>
 #include <cmath>
 #include <kdl/chain.hpp>
@@ -61,13 +63,6 @@ bool IsFinite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
   throw std::invalid_argument("RobotModel: " + what);
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
 // Checks the ordering contract of robot_description.h and every number the model uses.
 void ValidateDescription(const RobotDescription& d) {
   if (d.links.empty()) Fail("robot '" + d.name + "' has no links");
@@ -102,7 +97,7 @@ void ValidateDescription(const RobotDescription& d) {
   for (const Link& l : d.links) {
     const Inertial& in = l.inertial;
     if (!std::isfinite(in.mass) || in.mass < 0.0) {
-      Fail("link '" + l.name + "' has mass " + Num(in.mass) + "; allowed: a finite number >= 0 kg");
+      Fail("link '" + l.name + "' has mass " + shaper::NumberText(in.mass) + "; allowed: a finite number >= 0 kg");
     }
     if (!IsFinite(in.origin) || !in.inertia.allFinite()) {
       Fail("link '" + l.name + "' has a non-finite inertial origin or inertia");
@@ -247,7 +242,7 @@ RobotModel::RobotModel(const RobotDescription& description, const RobotModelOpti
   if (!options.gravity_W.allFinite()) Fail("options.gravity_W is not finite");
   const ModelMismatch& mm = options.mismatch;
   if (!std::isfinite(mm.mass_scale) || mm.mass_scale <= 0.0) {
-    Fail("mismatch.mass_scale = " + Num(mm.mass_scale) + " is out of range; allowed: a finite number > 0");
+    Fail("mismatch.mass_scale = " + shaper::NumberText(mm.mass_scale) + " is out of range; allowed: a finite number > 0");
   }
   Impl& m = *impl_;
   m.description = description;
@@ -264,7 +259,7 @@ RobotModel::RobotModel(const RobotDescription& description, const RobotModelOpti
     const int li = description.LinkIndex(p.link);
     if (li < 0) Fail("mismatch.payloads: no link named '" + p.link + "'");
     if (!std::isfinite(p.mass) || p.mass < 0.0 || !p.p_LC.allFinite() || !p.I_C.allFinite()) {
-      Fail("mismatch.payloads on '" + p.link + "': mass " + Num(p.mass) +
+      Fail("mismatch.payloads on '" + p.link + "': mass " + shaper::NumberText(p.mass) +
            " or its COM/inertia is invalid; allowed: finite numbers, mass >= 0 kg");
     }
     inertias[li] = inertias[li] + MakeInertia(p.mass, p.p_LC, p.I_C);

@@ -5,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "refshape/shaper/number_text.h"
 #include "refshape/shaper/contact_detector.h"
 #include "refshape/shaper/reference_strategy.h"
 #include "refshape/sim/differential_ik.h"
@@ -24,15 +25,8 @@ namespace {
 constexpr double kAbsurdForce = 1e5;         // [N]: no contact of this robot is that strong
 constexpr double kVelocityLimitFactor = 5.0;  // a joint this far past its speed limit has diverged
 
-std::string Fmt(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 std::string Vec(const Eigen::Vector3d& v) {
-  return "[" + Fmt(v.x()) + ", " + Fmt(v.y()) + ", " + Fmt(v.z()) + "]";
+  return "[" + shaper::ShortNumberText(v.x()) + ", " + shaper::ShortNumberText(v.y()) + ", " + shaper::ShortNumberText(v.z()) + "]";
 }
 
 }  // namespace
@@ -131,9 +125,9 @@ void Simulation::Impl::Setup() {
     c.motion_start = f.motion.start;
     c.motion_duration = f.motion.duration;
     if (f.length <= 2 * f.radius)
-      throw InputError({s.file.string(), 0}, "key 'obstacle.forearm.length'", Fmt(f.length),
+      throw InputError({s.file.string(), 0}, "key 'obstacle.forearm.length'", shaper::ShortNumberText(f.length),
                        "is not longer than the capsule's diameter",
-                       "a length > 2 * radius = " + Fmt(2 * f.radius) + " m");
+                       "a length > 2 * radius = " + shaper::ShortNumberText(2 * f.radius) + " m");
     obstacle = plant->AddForearmProxy(c);
   }
 
@@ -168,7 +162,7 @@ void Simulation::Impl::Setup() {
   if (error > 1e-4)
     throw InputError({s.file.string(), 0}, "key 'trajectory.start'", Vec(s.trajectory.start),
                      "is unreachable for " + profile.file.filename().string() + " (the closest the "
-                     "controlled point gets is " + Fmt(error) + " m away)",
+                     "controlled point gets is " + shaper::ShortNumberText(error) + " m away)",
                      "a point in the robot's workspace, e.g. near its home point " +
                          Vec(model->PointPosition(q_home, model_controlled_link, profile.controlled_offset)));
   {
@@ -179,7 +173,7 @@ void Simulation::Impl::Setup() {
       if (error > 1e-4)
         throw InputError({s.file.string(), 0}, "key 'trajectory.end'", Vec(s.trajectory.end),
                          "is not reachable along a straight line from trajectory.start (stuck " +
-                             Fmt(error) + " m from " + Vec(p) + ")",
+                             shaper::ShortNumberText(error) + " m from " + Vec(p) + ")",
                          "an end point the controlled point can reach in a straight line");
     }
   }
@@ -196,8 +190,8 @@ void Simulation::Impl::Setup() {
     throw InputError({scaled ? s.file.string() : profile.file.string(), 0},
                      "controller: " + err +
                          (scaled ? " (the profile's gains times controller.kp_scale = " +
-                                       Fmt(s.controller.kp_scale) + ", controller.kd_scale = " +
-                                       Fmt(s.controller.kd_scale) + ")"
+                                       shaper::ShortNumberText(s.controller.kp_scale) + ", controller.kd_scale = " +
+                                       shaper::ShortNumberText(s.controller.kd_scale) + ")"
                                  : std::string()));
   }
   controller.emplace(*model, cc);
@@ -390,20 +384,20 @@ SimulationResult Simulation::Run() {
 
     // divergence
     if (!m.plant->StateFinite() || !tau.allFinite()) {
-      result.status = "diverged: non-finite state at t = " + Fmt(t + dt) + " s";
+      result.status = "diverged: non-finite state at t = " + shaper::ShortNumberText(t + dt) + " s";
       break;
     }
     const Eigen::VectorXd& qd_after = m.plant->qd();
     for (int j = 0; j < n && result.ok(); ++j) {
       if (std::abs(qd_after[j]) > kVelocityLimitFactor * vmax[j])
         result.status = "diverged: joint " + m.facts.joint_names[static_cast<std::size_t>(j)] +
-                        " speed " + Fmt(std::abs(qd_after[j])) + " rad/s exceeds " +
-                        Fmt(kVelocityLimitFactor) + "x its limit " + Fmt(vmax[j]) + " rad/s at t = " +
-                        Fmt(t + dt) + " s";
+                        " speed " + shaper::ShortNumberText(std::abs(qd_after[j])) + " rad/s exceeds " +
+                        shaper::ShortNumberText(kVelocityLimitFactor) + "x its limit " + shaper::ShortNumberText(vmax[j]) + " rad/s at t = " +
+                        shaper::ShortNumberText(t + dt) + " s";
     }
     if (result.ok() && k.f_true.norm() > kAbsurdForce)
-      result.status = "diverged: sensor force " + Fmt(k.f_true.norm()) + " N exceeds " +
-                      Fmt(kAbsurdForce) + " N at t = " + Fmt(t) + " s";
+      result.status = "diverged: sensor force " + shaper::ShortNumberText(k.f_true.norm()) + " N exceeds " +
+                      shaper::ShortNumberText(kAbsurdForce) + " N at t = " + shaper::ShortNumberText(t) + " s";
     if (!result.ok()) break;
   }
 

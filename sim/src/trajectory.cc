@@ -1,5 +1,7 @@
 #include "refshape/sim/trajectory.h"
 
+#include "refshape/shaper/number_text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -7,14 +9,6 @@
 #include <string>
 
 namespace refshape::sim {
-namespace {
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-}  // namespace
 
 QuinticTrajectory::QuinticTrajectory(const Eigen::Vector3d& start, const Eigen::Vector3d& end,
                                      double duration, double t0)
@@ -23,11 +17,11 @@ QuinticTrajectory::QuinticTrajectory(const Eigen::Vector3d& start, const Eigen::
     throw std::invalid_argument("QuinticTrajectory: start and end must be finite");
   }
   if (!std::isfinite(duration) || duration <= 0.0) {
-    throw std::invalid_argument("QuinticTrajectory: duration = " + Num(duration) +
+    throw std::invalid_argument("QuinticTrajectory: duration = " + shaper::NumberText(duration) +
                                 " is out of range: must be a finite number > 0 (s)");
   }
   if (!std::isfinite(t0) || t0 < 0.0) {
-    throw std::invalid_argument("QuinticTrajectory: t0 = " + Num(t0) +
+    throw std::invalid_argument("QuinticTrajectory: t0 = " + shaper::NumberText(t0) +
                                 " is out of range: must be a finite number >= 0 (s)");
   }
 }
@@ -36,7 +30,7 @@ QuinticTrajectory QuinticTrajectory::FromPeakSpeed(const Eigen::Vector3d& start,
                                                    const Eigen::Vector3d& end, double peak_speed,
                                                    double t0) {
   if (!std::isfinite(peak_speed) || peak_speed <= 0.0) {
-    throw std::invalid_argument("QuinticTrajectory: peak speed = " + Num(peak_speed) +
+    throw std::invalid_argument("QuinticTrajectory: peak speed = " + shaper::NumberText(peak_speed) +
                                 " is out of range: must be a finite number > 0 (m/s)");
   }
   const double length = (end - start).norm();
