@@ -118,10 +118,9 @@ int Reproduce(const ReproduceArgs& a) {
   }
 
   const auto tr = Clock::now();
-  report.wall_time = std::chrono::duration<double>(tr - t0).count();
-  const std::vector<bench::Claim> claims = bench::WriteReport(report);
+  const bench::ReportData results = bench::WriteFigureData(report);
   int passed = 0;
-  for (const bench::Claim& c : claims) passed += c.pass ? 1 : 0;
+  for (const bench::Claim& c : results.claims) passed += c.pass ? 1 : 0;
 
   // Figures from the CSVs (the CSVs stay, so users can restyle).
   const std::string py = FindPlotPython();
@@ -166,11 +165,11 @@ int Reproduce(const ReproduceArgs& a) {
     }
     report.stage_times.emplace_back("video", std::chrono::duration<double>(Clock::now() - tv).count());
   }
-  // The report again, with the complete timing breakdown.
+  // report.md last, with the complete timing breakdown.
   report.wall_time = std::chrono::duration<double>(Clock::now() - t0).count();
-  bench::WriteReport(report);
+  bench::WriteReportMarkdown(report, results);
   std::fprintf(stderr, "refshape reproduce: %d of %zu claims PASS; %.1f s; report: %s\n", passed,
-               claims.size(), report.wall_time, (out / "report.md").c_str());
+               results.claims.size(), report.wall_time, (out / "report.md").c_str());
   return any_failed ? 1 : 0;
 }
 

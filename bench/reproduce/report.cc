@@ -187,8 +187,9 @@ int MarkParetoFront(std::vector<ParetoPoint>& pts) {
   return knee;
 }
 
-std::vector<Claim> WriteReport(const ReportInputs& in) {
-  std::vector<Claim> claims;
+ReportData WriteFigureData(const ReportInputs& in) {
+  ReportData data;
+  std::vector<Claim>& claims = data.claims;
   const fs::path& out = in.out;
   const std::string kV = "trajectory.contact_velocity";
 
@@ -334,7 +335,7 @@ std::vector<Claim> WriteReport(const ReportInputs& in) {
   }
 
   // ---- The strategy comparison -------------------------------------------------------------------
-  std::ostringstream table;
+  std::ostringstream table;  // the strategy comparison as a markdown table
   {
     const TextTable t = Summary(out / "strategies");
     Writer w;
@@ -361,7 +362,13 @@ std::vector<Claim> WriteReport(const ReportInputs& in) {
     w.Save(out / "strategies.csv");
   }
 
-  // ---- report.md ---------------------------------------------------------------------------------
+  data.strategy_table = table.str();
+  return data;
+}
+
+void WriteReportMarkdown(const ReportInputs& in, const ReportData& data) {
+  const std::vector<Claim>& claims = data.claims;
+  const fs::path& out = in.out;
   std::ostringstream md;
   int passed = 0;
   for (const Claim& c : claims) passed += c.pass ? 1 : 0;
@@ -389,9 +396,8 @@ std::vector<Claim> WriteReport(const ReportInputs& in) {
         "whole robot (any link), the ISO/TS 15066 margin 1 - peak / 320 N (lower arm, transient).\n"
      << "- Every run folder (resolved scenario, time series, metrics) is kept under this folder.\n"
      << "\n## Strategy comparison (obstacle left in place)\n\n"
-     << table.str();
+     << data.strategy_table;
   sim::WriteFileAtomically(out / "report.md", md.str());
-  return claims;
 }
 
 }  // namespace refshape::bench

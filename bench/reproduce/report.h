@@ -48,8 +48,15 @@ struct ReportInputs {
   std::vector<std::pair<std::string, double>> stage_times;  // name, seconds
 };
 
-// Writes fig4.csv, fig5.csv, fig6_<v>.csv, strategies.csv, pareto.csv and report.md in `out`;
-// returns the claims (for the exit status and tests).
-std::vector<Claim> WriteReport(const ReportInputs& in);
+struct ReportData {
+  std::vector<Claim> claims;
+  std::string strategy_table;  // markdown
+};
+
+// Writes fig4.csv, fig5.csv, fig6_<v>.csv, strategies.csv and pareto.csv in `out` (the figures'
+// data) and evaluates the claims from them.
+ReportData WriteFigureData(const ReportInputs& in);
+// Writes report.md from the claims, the strategy table and in.wall_time / in.stage_times.
+void WriteReportMarkdown(const ReportInputs& in, const ReportData& data);
 
 }  // namespace refshape::bench
