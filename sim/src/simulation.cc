@@ -150,9 +150,9 @@ void Simulation::Impl::Setup() {
   ik_config.p_LP = profile.controlled_offset;
   ik_config.q_home = q_home;
   ik_config.dt = s.physics.dt;
-  ik_config.k_ik = std::min(s.controller.ik_gain, 1.0 / s.physics.dt);
+  ik_config.k_ik = s.controller.ik_gain;  // ValidateDifferentialIkConfig: k_ik * dt <= 1
   if (std::string err = ValidateDifferentialIkConfig(ik_config, *model); !err.empty())
-    throw InputError({s.file.string(), 0}, "differential IK: " + err);
+    throw InputError({s.file.string(), 0}, "controller.ik_gain / physics.dt: differential IK: " + err);
   ik.emplace(*model, ik_config);
 
   // The start posture: the IK solution at trajectory.start from home; then check the whole segment.
