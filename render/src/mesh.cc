@@ -163,8 +163,8 @@ TriangleMesh LoadMeshFile(const std::filesystem::path& file, const Eigen::Vector
       for (unsigned k = 0; k < 3; ++k) {
         const aiVector3D& p = mesh->mVertices[face.mIndices[k]];
         const aiVector3D& n = mesh->mNormals[face.mIndices[k]];
-        const Eigen::Vector3d pn = Eigen::Vector3d(n.x, n.y, n.z).cwiseProduct(inv_scale);
-        m.Add(Eigen::Vector3d(p.x, p.y, p.z).cwiseProduct(scale),
+        const Eigen::Vector3d pn = Eigen::Vector3f(n.x, n.y, n.z).cast<double>().cwiseProduct(inv_scale);
+        m.Add(Eigen::Vector3f(p.x, p.y, p.z).cast<double>().cwiseProduct(scale),
               pn.norm() > 0 ? Eigen::Vector3d(pn.normalized()) : Eigen::Vector3d::UnitZ());
       }
     }

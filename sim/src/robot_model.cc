@@ -133,7 +133,7 @@ struct RobotModel::Impl {
   mutable KDL::JntArray q_kdl, zeros, qd_kdl, qdd_kdl, tau_kdl;
   mutable KDL::Jacobian jac_kdl;
   mutable KDL::Frame frame;
-  const KDL::WrenchMap no_wrenches;
+  const KDL::WrenchMap no_wrenches{};
 
   void BuildGravitySolver() {
     const Eigen::Vector3d g_B = options.X_WB.linear().transpose() * options.gravity_W;

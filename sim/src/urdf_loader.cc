@@ -400,7 +400,7 @@ RobotDescription LoadRobotDescription(const std::filesystem::path& urdf) {
           Geometry g = ToGeometry(*v->geometry, v->origin, file, line, link_name, dir);
           if (v->material) {
             const urdf::Color& c = v->material->color;
-            g.rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
+            g.rgba = Eigen::Vector4f(c.r, c.g, c.b, c.a).cast<double>();
           }
           link.visuals.push_back(std::move(g));
         }
