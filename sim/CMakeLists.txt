@@ -5,6 +5,7 @@ add_library(refshape_sim
   src/io/atomic_file.cc
   src/io/yaml_reader.cc
   src/io/csv.cc
+  src/io/limits.cc
   src/replay.cc
   src/robot_profile.cc
   src/scenario.cc

@@ -24,6 +24,7 @@
 #include <string>
 
 #include "refshape/sim/io/input_error.h"
+#include "refshape/sim/io/limits.h"
 
 #ifndef BT_USE_DOUBLE_PRECISION
 #error "refshape's plant must be built against Bullet's double-precision (float64) build"
@@ -274,12 +275,27 @@ struct Plant::Impl {
       throw InputError({description.source, 0}, "link '" + link + "' mesh", g.mesh_path,
                        std::string("cannot be read (") + importer.GetErrorString() + ")",
                        "a mesh file assimp can read (STL, OBJ, DAE, ...)");
-    auto* hull = new btConvexHullShape();
-    std::function<void(const aiNode*, const aiMatrix4x4&)> visit = [&](const aiNode* n,
-                                                                       const aiMatrix4x4& T) {
+    // Every instance of a mesh in the node tree adds its vertices; more than the limit is refused
+    // (a hostile file could instance one large mesh many times).
+    auto hull = std::make_unique<btConvexHullShape>();
+    std::size_t vertices = 0;
+    auto too_many = [&] {
+      return InputError({description.source, 0}, "link '" + link + "' mesh", g.mesh_path,
+                        "has more than " + std::to_string(limits::kMaxMeshVertices) +
+                            " vertices (all its parts and instances)",
+                        "a mesh of at most " + std::to_string(limits::kMaxMeshVertices) + " vertices");
+    };
+    std::function<void(const aiNode*, const aiMatrix4x4&, int)> visit = [&](const aiNode* n,
+                                                                            const aiMatrix4x4& T,
+                                                                            int depth) {
+      if (depth > 64)
+        throw InputError({description.source, 0}, "link '" + link + "' mesh", g.mesh_path,
+                         "nests its nodes more than 64 deep", "a mesh file");
       const aiMatrix4x4 Tn = T * n->mTransformation;
       for (unsigned m = 0; m < n->mNumMeshes; ++m) {
         const aiMesh* mesh = scene->mMeshes[n->mMeshes[m]];
+        vertices += mesh->mNumVertices;
+        if (vertices > limits::kMaxMeshVertices) throw too_many();
         for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
           const aiVector3D p = Tn * mesh->mVertices[v];
           hull->addPoint(btVector3(static_cast<double>(p.x) * g.mesh_scale.x(),
@@ -288,18 +304,16 @@ struct Plant::Impl {
                          false);
         }
       }
-      for (unsigned c = 0; c < n->mNumChildren; ++c) visit(n->mChildren[c], Tn);
+      for (unsigned c = 0; c < n->mNumChildren; ++c) visit(n->mChildren[c], Tn, depth + 1);
     };
-    visit(scene->mRootNode, aiMatrix4x4());
-    if (hull->getNumPoints() < 4) {
-      delete hull;
+    visit(scene->mRootNode, aiMatrix4x4(), 0);
+    if (hull->getNumPoints() < 4)
       throw InputError({description.source, 0}, "link '" + link + "' mesh", g.mesh_path,
                        "has fewer than 4 vertices", "a closed mesh");
-    }
     hull->recalcLocalAabb();
     hull->optimizeConvexHull();
     hull->setMargin(kShapeMargin);
-    return hull;
+    return hull.release();
   }
 
   void Build(const Eigen::Isometry3d& X_WB) {

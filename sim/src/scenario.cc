@@ -7,7 +7,9 @@
 #include <map>
 #include <memory>
 
+#include "refshape/shaper/number_text.h"
 #include "refshape/sim/io/input_error.h"
+#include "refshape/sim/io/limits.h"
 #include "refshape/sim/io/yaml_reader.h"
 #include "refshape/sim/replay.h"
 
@@ -333,7 +335,20 @@ Scenario LoadScenario(const fs::path& path, const std::vector<Override>& overrid
     }
   }
   if (s.trajectory.hold + s.trajectory.MotionDuration() > 1e6)
-    throw InputError({path.string(), 0}, "trajectory too long");
+    throw InputError(m.Where("trajectory"), "key 'trajectory'", "",
+                     "lasts " + shaper::ShortNumberText(s.trajectory.hold + s.trajectory.MotionDuration()) +
+                         " s (hold + motion)",
+                     "at most 1e6 s: a larger contact_velocity or a shorter path");
+  // Every step is recorded (about limits::kBytesPerStep of memory each): bound the run's size.
+  const double steps = std::ceil(s.duration / s.physics.dt);
+  if (steps > static_cast<double>(limits::kMaxSteps))
+    throw InputError(m.Where("duration"), "key 'duration'", shaper::ShortNumberText(s.duration),
+                     "needs " + shaper::ShortNumberText(steps) + " steps of physics.dt = " +
+                         shaper::ShortNumberText(s.physics.dt) + " s (about " +
+                         limits::ByteText(static_cast<std::uintmax_t>(steps * limits::kBytesPerStep)) +
+                         " of record)",
+                     "at most " + std::to_string(limits::kMaxSteps) +
+                         " steps: a shorter duration or a larger physics.dt");
   return s;
 }
 

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "refshape/sim/io/input_error.h"
+#include "refshape/sim/io/limits.h"
 
 namespace refshape::sim {
 namespace {
@@ -105,6 +106,12 @@ XmlIndex PrePass(const std::string& file, const std::string& text) {
     }
   }
   if (index.link_line.empty()) throw InputError({file, robot->Row()}, "has no <link>");
+  // The description, the plant and the model all walk the tree recursively.
+  if (index.link_line.size() > limits::kMaxLinks || index.joints.size() > limits::kMaxLinks)
+    throw InputError({file, robot->Row()},
+                     "has " + std::to_string(index.link_line.size()) + " links and " +
+                         std::to_string(index.joints.size()) + " joints; allowed: at most " +
+                         std::to_string(limits::kMaxLinks) + " of each");
   return index;
 }
 
@@ -194,6 +201,12 @@ std::filesystem::path ResolveMesh(const std::string& file, int line, const std::
   if (!std::filesystem::is_regular_file(p, ec))
     throw InputError({file, line}, key, uri, "does not name an existing file (" + p.string() + ")",
                      "a mesh file relative to the URDF's folder");
+  const std::uintmax_t size = std::filesystem::file_size(p, ec);
+  if (ec || size > limits::kMaxMeshBytes)
+    throw InputError({file, line}, key, uri,
+                     ec ? "cannot be read (" + ec.message() + ")"
+                        : "is " + limits::ByteText(size) + " (" + p.string() + ")",
+                     "a mesh file of at most " + limits::ByteText(limits::kMaxMeshBytes));
   return p;
 }
 
@@ -282,14 +295,15 @@ Inertial ToInertial(const urdf::Link& l, bool movable, const std::string& parent
 }
 
 std::string ReadText(const std::filesystem::path& urdf) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(urdf, ec))
-    throw InputError({urdf.string(), 0}, "cannot be read: no such file");
-  std::ifstream in(urdf, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (!in) throw InputError({urdf.string(), 0}, "cannot be read");
-  return s.str();
+  std::string text = limits::ReadInputFile(urdf, limits::kMaxUrdfBytes, "a URDF file");
+  // TinyXML and urdfdom parse elements recursively: a deeply nested file would overflow the stack.
+  const int depth = limits::XmlNestingDepth(text, limits::kMaxXmlDepth);
+  if (depth > limits::kMaxXmlDepth)
+    throw InputError({urdf.string(), 0}, "nests XML elements more than " +
+                                             std::to_string(limits::kMaxXmlDepth) +
+                                             " deep; allowed: a URDF (robot > link > visual > "
+                                             "geometry > mesh is 5 deep)");
+  return text;
 }
 
 }  // namespace

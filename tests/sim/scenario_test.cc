@@ -74,6 +74,25 @@ TEST_F(ScenarioTest, ErrorsNameFileLineKeyValueAndAllowed) {
             std::string::npos);
 }
 
+// A run records every step: a duration/dt the memory cannot hold is refused up front (issue 6).
+TEST_F(ScenarioTest, TooManyStepsAreRefusedWithTheMemoryEstimate) {
+  const std::string e = ErrorOf("robot: robot.yaml\nduration: 3600\nphysics: {dt: 1.0e-5}\n");
+  EXPECT_NE(e.find(":2: key 'duration': value '3600' needs 3.6e+08 steps of physics.dt = 1e-05 s"),
+            std::string::npos) << e;
+  EXPECT_NE(e.find("GiB of record); allowed: at most 4000000 steps"), std::string::npos) << e;
+  // An hour at the default 1 kHz is within the limit.
+  EXPECT_EQ(ErrorOf("robot: robot.yaml\nduration: 3600\n"), "no error");
+  // The limit also holds for a --set of the duration.
+  const std::string o = ErrorOf("robot: robot.yaml\nphysics: {dt: 1.0e-5}\n", {ParseOverride("duration=100")});
+  EXPECT_NE(o.find("--set duration: key 'duration': value '100' needs 1e+07 steps"), std::string::npos) << o;
+}
+
+TEST_F(ScenarioTest, ATooLongTrajectoryNamesItsKey) {
+  const std::string e = ErrorOf("robot: robot.yaml\ntrajectory: {contact_velocity: 1.0e-9}\n");
+  EXPECT_NE(e.find("key 'trajectory'"), std::string::npos) << e;
+  EXPECT_NE(e.find("allowed: at most 1e6 s"), std::string::npos) << e;
+}
+
 TEST_F(ScenarioTest, OverridesApplyAndAreNamedInErrors) {
   const fs::path p = Write("robot: robot.yaml\nstrategy:\n  shaper: {k: 50}\n");
   const Scenario s = LoadScenario(p, {ParseOverride("strategy.shaper.k=20"),

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "plant_test_util.h"
 #include "refshape/sim/io/input_error.h"
+#include "refshape/sim/io/limits.h"
 
 namespace refshape::sim {
 namespace {
@@ -43,6 +45,57 @@ std::string LoadError(const std::string& file, const std::string& text) {
     return e.what();
   }
   return "";
+}
+
+// Hostile sizes (issue 6): each ends in one InputError line, not a stack overflow, a stall or an
+// exhausted memory.
+TEST(UrdfLoaderLimits, DeepElementNestingIsRefusedBeforeTheXmlParser) {
+  // 300000 nested elements overflowed TinyXML's recursive parser (a segmentation fault) before the
+  // depth check; the file is 2 MB, well inside the size limit.
+  std::string deep = "<robot name=\"t\">";
+  for (int i = 0; i < 300000; ++i) deep += "<a>";
+  for (int i = 0; i < 300000; ++i) deep += "</a>";
+  deep += "</robot>\n";
+  EXPECT_THAT(LoadError("deep.urdf", deep), HasSubstr("nests XML elements more than 64 deep"));
+  // Comments, declarations and quoted '>' do not count as nesting.
+  EXPECT_EQ(limits::XmlNestingDepth("<?xml version=\"1.0\"?><!-- <a><a> --><r a=\"x>y\"><b/><c></c></r>", 64), 2);
+}
+
+TEST(UrdfLoaderLimits, TooManyLinksAreRefused) {
+  std::string body = LinkXml("l0");
+  for (int i = 1; i <= 1001; ++i)
+    body += LinkXml("l" + std::to_string(i)) +
+            JointXml("j" + std::to_string(i), "fixed", "l" + std::to_string(i - 1), "l" + std::to_string(i));
+  EXPECT_THAT(LoadError("many.urdf", Robot(body)),
+              HasSubstr("has 1002 links and 1001 joints; allowed: at most 1000 of each"));
+}
+
+TEST(UrdfLoaderLimits, AnOversizeFileOrMeshOrANonFileIsRefused) {
+  namespace fs = std::filesystem;
+  // Sparse files: the size is checked before anything is read.
+  const auto big = WriteFile("big.urdf", "");
+  fs::resize_file(big, limits::kMaxUrdfBytes + 1);
+  try {
+    LoadRobotDescription(big);
+    ADD_FAILURE() << "an oversize URDF loaded";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("big.urdf: is 16 MiB"), HasSubstr("at most 16 MiB")));
+  }
+  const auto huge_mesh = WriteFile("huge.stl", "");
+  fs::resize_file(huge_mesh, limits::kMaxMeshBytes + 1);
+  const std::string mesh = "<collision><geometry><mesh filename=\"huge.stl\"/></geometry></collision>";
+  EXPECT_THAT(LoadError("hugemesh.urdf", Robot(LinkXml("root", mesh))),
+              AllOf(HasSubstr("link 'root' mesh filename"), HasSubstr("at most 64 MiB")));
+  // A device is not a URDF (reading /dev/zero would never end).
+  try {
+    LoadRobotDescription("/dev/zero");
+    ADD_FAILURE() << "/dev/zero loaded";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/dev/zero: is not a regular file"));
+  }
+  const std::string dev_mesh = "<collision><geometry><mesh filename=\"/dev/zero\"/></geometry></collision>";
+  EXPECT_THAT(LoadError("devmesh.urdf", Robot(LinkXml("root", dev_mesh))),
+              HasSubstr("does not name an existing file"));
 }
 
 TEST(UrdfLoader, DepthFirstPreOrderWithSiblingsInFileOrder) {
@@ -86,7 +139,7 @@ TEST(UrdfLoaderErrors, MissingFile) {
     LoadRobotDescription(testing::TestDir() / "absent.urdf");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), AllOf(HasSubstr("absent.urdf"), HasSubstr("no such file")));
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("absent.urdf"), HasSubstr("does not exist")));
   }
 }
 

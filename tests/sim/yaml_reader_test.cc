@@ -2,6 +2,12 @@
 #include "refshape/sim/io/yaml_reader.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "refshape/sim/io/limits.h"
 
 namespace refshape::sim {
 namespace {
@@ -85,6 +91,19 @@ TEST(YamlMap, SyntaxErrorHasLine) {
 
 TEST(YamlMap, MissingFile) {
   EXPECT_EQ(ErrorOf([] { LoadYamlFile("/nonexistent/p.yaml"); }), "/nonexistent/p.yaml: does not exist");
+}
+
+TEST(YamlMap, OversizeFilesAndNonFilesAreRefusedBeforeReading) {
+  namespace fs = std::filesystem;
+  const fs::path big = fs::temp_directory_path() / ("refshape_big_" + std::to_string(::getpid()) + ".yaml");
+  { std::ofstream(big) << "a: 1\n"; }
+  fs::resize_file(big, limits::kMaxYamlBytes + 1);  // sparse: nothing is written
+  const std::string e = ErrorOf([&] { LoadYamlFile(big); });
+  fs::remove(big);
+  EXPECT_EQ(e, big.string() + ": is 4 MiB; allowed: a YAML file of at most 4 MiB");
+  EXPECT_EQ(ErrorOf([] { LoadYamlFile("/dev/zero"); }),
+            "/dev/zero: is not a regular file (a device, pipe or socket); allowed: a YAML file");
+  EXPECT_EQ(ErrorOf([] { LoadYamlFile("/"); }), "/: is not a regular file (a folder); allowed: a YAML file");
 }
 
 TEST(YamlMap, NonMappingDocument) {

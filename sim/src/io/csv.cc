@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "refshape/sim/io/input_error.h"
+#include "refshape/sim/io/limits.h"
 #include "refshape/sim/io/yaml_reader.h"
 
 namespace refshape::sim {
@@ -33,16 +34,8 @@ std::string_view Trim(std::string_view s) {
 }  // namespace
 
 CsvTable ReadCsvColumns(const std::filesystem::path& path, const std::vector<std::string>& required) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    throw InputError({path.string(), 0}, std::filesystem::exists(path, ec)
-                                             ? "cannot be read (permission denied?)"
-                                             : "does not exist");
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseCsvColumns(ss.str(), path.string(), required);
+  return ParseCsvColumns(limits::ReadInputFile(path, limits::kMaxCsvBytes, "a CSV file"),
+                         path.string(), required);
 }
 
 CsvTable ParseCsvColumns(const std::string& text, const std::string& name,

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "refshape/sim/io/limits.h"
+
 namespace refshape::sim {
 
 bool Range::Contains(double v) const {
@@ -63,16 +65,7 @@ int NodeLine(const YAML::Node& node) {
 }
 
 YAML::Node LoadYamlFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    const bool exists = std::filesystem::exists(path, ec);
-    throw InputError({path.string(), 0}, exists ? "cannot be read (permission denied?)"
-                                                : "does not exist");
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseYamlText(ss.str(), path.string());
+  return ParseYamlText(limits::ReadInputFile(path, limits::kMaxYamlBytes, "a YAML file"), path.string());
 }
 
 YAML::Node ParseYamlText(const std::string& text, const std::string& origin) {
