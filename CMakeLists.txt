@@ -11,6 +11,13 @@ endif()
 
 option(REFSHAPE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(REFSHAPE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# libFuzzer targets (tests/fuzz/); needs clang, and the libraries compiled with
+# -fsanitize=fuzzer-no-link (the `asan` preset). Off: the same targets replay their corpus only.
+option(REFSHAPE_BUILD_FUZZ "Link the fuzz targets against libFuzzer (clang)" OFF)
+if(REFSHAPE_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "REFSHAPE_BUILD_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                      "use the asan preset, or set CMAKE_CXX_COMPILER=clang++-14")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RefshapeWarnings)

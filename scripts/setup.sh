@@ -19,6 +19,7 @@ PACKAGES=(
   ffmpeg                        # MP4 encoding (program, over a pipe)
   libgtest-dev libgmock-dev     # tests
   libbenchmark-dev              # benchmarks
+  clang-14 libclang-rt-14-dev llvm-14  # the asan preset (ASan + UBSan) and libFuzzer (tests/fuzz/); llvm-symbolizer for reports
   python3 python3-matplotlib python3-numpy   # figures (Debian's /usr/bin/python3)
 )
 

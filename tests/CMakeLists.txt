@@ -99,3 +99,6 @@ add_dependencies(reproduce_tests refshape)
 # The shipped robot files: tree, inertias, meshes closed and outward, profiles against their URDFs.
 add_test(NAME robots_check
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_robots.py)
+
+# The fuzz targets of every parser of user input, and the replay of their corpus (tests/fuzz/).
+add_subdirectory(fuzz)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -25,7 +26,7 @@ TEST(Spearman, RanksWithTies) {
 
 TEST(Pareto, FrontAndKnee) {
   std::vector<ParetoPoint> p = {{1, 0, 1.0, 10.0}, {2, 0, 2.0, 4.0}, {3, 0, 3.0, 3.5},
-                                {4, 0, 10.0, 1.0}, {5, 0, 3.0, 5.0}, {6, 0, NAN, 0.1}};
+                                {4, 0, 10.0, 1.0}, {5, 0, 3.0, 5.0}, {6, 0, std::numeric_limits<double>::quiet_NaN(), 0.1}};
   const int knee = MarkParetoFront(p);
   EXPECT_TRUE(p[0].on_front && p[1].on_front && p[2].on_front && p[3].on_front);
   EXPECT_FALSE(p[4].on_front);  // dominated by (2, 4)

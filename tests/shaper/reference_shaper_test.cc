@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -49,7 +50,7 @@ TEST(ReferenceShaperParams, RejectsOutOfRangeWithNameValueAndRange) {
   p.delta = -1;
   EXPECT_NE(message(p).find("delta = -1 is out of range"), std::string::npos);
   p = Params();
-  p.k[0] = INFINITY;
+  p.k[0] = std::numeric_limits<double>::infinity();
   EXPECT_NE(message(p).find("k[0] = inf"), std::string::npos);
   EXPECT_EQ(ValidateShaperParams(Params(0.0, 1e-3, 1e6)), "");  // fth = 0 is allowed
 }

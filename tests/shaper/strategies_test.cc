@@ -91,7 +91,7 @@ TEST(StrategyParams, RejectsOutOfRangeWithNameValueAndRange) {
   EXPECT_EQ(FactoryMessage(p),
             "impedance.d[2] = nan is out of range: must be a finite number > 0 (N*s/m)");
   p.impedance.d[2] = 1.0;
-  p.impedance.k[1] = INFINITY;
+  p.impedance.k[1] = std::numeric_limits<double>::infinity();
   EXPECT_EQ(FactoryMessage(p),
             "impedance.k[1] = inf is out of range: must be a finite number > 0 (N/m)");
   p = {};

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -444,7 +445,7 @@ TEST(PlantApi, RejectsBadInputs) {
   EXPECT_THROW(plant.SetState(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)),
                std::invalid_argument);
   EXPECT_FALSE(plant.SetJointTorques(Eigen::VectorXd::Zero(3)));
-  EXPECT_FALSE(plant.SetJointTorques(Eigen::VectorXd::Constant(1, NAN)));
+  EXPECT_FALSE(plant.SetJointTorques(Eigen::VectorXd::Constant(1, std::numeric_limits<double>::quiet_NaN())));
   EXPECT_THROW(plant.SetLinkContactMaterial(1, OptoForceDomeMaterial()), std::invalid_argument)
       << "the arm has no collision geometry";
   EXPECT_THROW(plant.AddStaticBox(Eigen::Isometry3d::Identity(), Eigen::Vector3d(1, 0, 1), kWood),

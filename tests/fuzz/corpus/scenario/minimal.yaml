@@ -1,0 +1,2 @@
+strategy: {type: stop}
+physics: {dt: 0.002}
