@@ -189,7 +189,9 @@ std::vector<SweepPoint> ExpandPoints(const SweepSpec& spec, bool allow_over_limi
   constexpr std::size_t kHardLimit = 100000000;  // 1e8 points: beyond any sweep that can finish
   if (n > kHardLimit)
     throw InputError({spec.file.string(), 0},
-                     "the sweep has " + std::to_string(n) +
+                     "the sweep has " +
+                         (n == std::numeric_limits<std::size_t>::max() ? std::string("over 1.8e19")
+                                                                       : std::to_string(n)) +
                          " runs, more than can be run (1e8); allowed: fewer "
                          "axis values");
   if (n > spec.runs_limit && !allow_over_limit)

@@ -63,9 +63,14 @@ TEST(UrdfLoaderLimits, DeepElementNestingIsRefusedBeforeTheXmlParser) {
 
 TEST(UrdfLoaderLimits, TooManyLinksAreRefused) {
   std::string body = LinkXml("l0");
-  for (int i = 1; i <= 1001; ++i)
-    body += LinkXml("l" + std::to_string(i)) +
-            JointXml("j" + std::to_string(i), "fixed", "l" + std::to_string(i - 1), "l" + std::to_string(i));
+  for (int i = 1; i <= 1001; ++i) {
+    std::string link = "l", parent = "l", joint = "j";  // (GCC 12 -Wrestrict misfires on "l" + ...)
+    link += std::to_string(i);
+    parent += std::to_string(i - 1);
+    joint += std::to_string(i);
+    body += LinkXml(link);
+    body += JointXml(joint, "fixed", parent, link);
+  }
   EXPECT_THAT(LoadError("many.urdf", Robot(body)),
               HasSubstr("has 1002 links and 1001 joints; allowed: at most 1000 of each"));
 }
