@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -349,6 +350,16 @@ Scenario LoadScenario(const fs::path& path, const std::vector<Override>& overrid
                          " of record)",
                      "at most " + std::to_string(limits::kMaxSteps) +
                          " steps: a shorter duration or a larger physics.dt");
+  // Pose frames hold every body's pose (~2 KB a frame for the shipped robot), at most one per step.
+  if (s.record.pose_rate > 0) {
+    const double frames = std::floor(s.duration * std::min(s.record.pose_rate, 1.0 / s.physics.dt));
+    if (frames > static_cast<double>(limits::kMaxPoseFrames))
+      throw InputError(m.Where("record"), "key 'record.pose_rate'", shaper::ShortNumberText(s.record.pose_rate),
+                       "records " + shaper::ShortNumberText(frames) + " pose frames over duration = " +
+                           shaper::ShortNumberText(s.duration) + " s",
+                       "at most " + std::to_string(limits::kMaxPoseFrames) +
+                           " frames: a lower record.pose_rate (0 = none) or a shorter duration");
+  }
   return s;
 }
 

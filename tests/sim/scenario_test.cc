@@ -87,6 +87,16 @@ TEST_F(ScenarioTest, TooManyStepsAreRefusedWithTheMemoryEstimate) {
   EXPECT_NE(o.find("--set duration: key 'duration': value '100' needs 1e+07 steps"), std::string::npos) << o;
 }
 
+TEST_F(ScenarioTest, TooManyPoseFramesAreRefused) {
+  const std::string e = ErrorOf("robot: robot.yaml\nduration: 600\nrecord: {pose_rate: 1000}\n");
+  EXPECT_NE(e.find(":3: key 'record.pose_rate': value '1000' records 600000 pose frames over duration = 600 s"),
+            std::string::npos) << e;
+  EXPECT_NE(e.find("allowed: at most 400000 frames"), std::string::npos) << e;
+  // A pose rate above the step rate records one frame per step: 0.1 s at dt 1 ms is 100 frames.
+  EXPECT_EQ(ErrorOf("robot: robot.yaml\nduration: 0.1\nrecord: {pose_rate: 10000}\n"), "no error");
+  EXPECT_EQ(ErrorOf("robot: robot.yaml\nduration: 3600\nrecord: {pose_rate: 100}\n"), "no error");
+}
+
 TEST_F(ScenarioTest, ATooLongTrajectoryNamesItsKey) {
   const std::string e = ErrorOf("robot: robot.yaml\ntrajectory: {contact_velocity: 1.0e-9}\n");
   EXPECT_NE(e.find("key 'trajectory'"), std::string::npos) << e;

@@ -20,6 +20,7 @@ inline constexpr int kMaxXmlDepth = 64;                      // element nesting 
 inline constexpr std::size_t kMaxLinks = 1000;               // links (and joints) of a robot
 inline constexpr std::uint64_t kMaxSteps = 4'000'000;        // simulated steps, duration / dt
 inline constexpr double kBytesPerStep = 1100.0;              // measured memory per recorded step
+inline constexpr std::uint64_t kMaxPoseFrames = 400'000;    // recorded pose frames (an hour at 100 Hz)
 
 // Throws InputError naming `path` unless it is a regular file of at most `limit` bytes. `what`
 // names the kind of file in the message ("a YAML file", "a URDF", ...).
