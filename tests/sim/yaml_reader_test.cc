@@ -106,6 +106,20 @@ TEST(YamlMap, OversizeFilesAndNonFilesAreRefusedBeforeReading) {
   EXPECT_EQ(ErrorOf([] { LoadYamlFile("/"); }), "/: is not a regular file (a folder); allowed: a YAML file");
 }
 
+TEST(YamlMap, DeepNestingAndHugeValuesGiveReadableMessages) {
+  // yaml-cpp's depth guard said only "bad file".
+  const std::string deep = "seed: " + std::string(5000, '[') + std::string(5000, ']') + "\n";
+  const std::string e = ErrorOf([&] { ParseYamlText(deep, "deep.yaml"); });
+  EXPECT_EQ(e.rfind("deep.yaml:1: YAML syntax error: collections nested too deeply", 0), 0u) << e;
+  // A megabyte-long value is quoted by its first 120 characters and its length.
+  const YAML::Node n = ParseYamlText("k: " + std::string(1 << 20, 'x') + "\n", "long.yaml");
+  YamlMap m(n, "long.yaml", "");
+  const std::string v = ErrorOf([&] { m.Number("k", 1.0, Range::Any()); });
+  EXPECT_EQ(v, "long.yaml:1: key 'k': value '" + std::string(120, 'x') +
+                   "... (1048576 characters)' is not a finite number; allowed: a finite number")
+      << v.substr(0, 300);
+}
+
 TEST(YamlMap, NonMappingDocument) {
   EXPECT_NE(ErrorOf([] { YamlMap(ParseYamlText("[1, 2]", "l.yaml"), "l.yaml", ""); }).find("is not a mapping"),
             std::string::npos);

@@ -1,22 +1,31 @@
 #include "refshape/sim/io/input_error.h"
 
+#include <cstddef>
+
 namespace refshape::sim {
 namespace {
+
+// A value or key quoted from the user's file is cut to `keep` characters (a hostile file can hold a
+// megabyte-long scalar; the message stays readable).
+std::string Clip(const std::string& text, std::size_t keep) {
+  if (text.size() <= keep) return text;
+  return text.substr(0, keep) + "... (" + std::to_string(text.size()) + " characters)";
+}
 
 std::string Compose(const InputLocation& where, const std::string& key, const std::string& value,
                     const std::string& problem, const std::string& allowed) {
   std::string msg = LocationPrefix(where);
-  if (!key.empty()) msg += key + ": ";
-  msg += "value '" + value + "' " + problem;
+  if (!key.empty()) msg += Clip(key, 200) + ": ";
+  msg += "value '" + Clip(value, 120) + "' " + problem;
   if (!allowed.empty()) msg += "; allowed: " + allowed;
   return msg;
 }
 
-// Keep the message on one line whatever the inputs held.
+// Keep the message on one line, and of a readable length, whatever the inputs held.
 std::string OneLine(std::string s) {
   for (char& c : s)
     if (c == '\n' || c == '\r') c = ' ';
-  return s;
+  return Clip(s, 2000);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <yaml-cpp/depthguard.h>
+
 #include "refshape/sim/io/limits.h"
 
 namespace refshape::sim {
@@ -71,6 +73,11 @@ YAML::Node LoadYamlFile(const std::filesystem::path& path) {
 YAML::Node ParseYamlText(const std::string& text, const std::string& origin) {
   try {
     return YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own guard against deep nesting; its message ("bad file") would mislead.
+    throw InputError({origin, e.mark.line >= 0 ? e.mark.line + 1 : 0},
+                     "YAML syntax error: collections nested too deeply (yaml-cpp stops at depth " +
+                         std::to_string(e.depth()) + "); allowed: nesting a few levels deep");
   } catch (const YAML::Exception& e) {
     throw InputError({origin, e.mark.line >= 0 ? e.mark.line + 1 : 0}, "YAML syntax error: " + e.msg);
   }
