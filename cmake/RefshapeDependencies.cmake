@@ -2,6 +2,8 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+# CRC-32 of every file of a run folder, in its manifest.json (sim/run_writer.h).
+find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 if(REFSHAPE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -16,6 +16,7 @@ PACKAGES=(
   libyaml-cpp-dev               # scenario / params files
   libcli11-dev                  # command line
   libpng-dev                    # PNG frames
+  zlib1g-dev                    # crc32() for the run folder's manifest (libpng-dev pulls it in too; named since sim links it)
   ffmpeg                        # MP4 encoding (program, over a pipe)
   libgtest-dev libgmock-dev     # tests
   libbenchmark-dev              # benchmarks

@@ -28,7 +28,7 @@ refshape_add_test(strategy_alloc_tests
 
 refshape_add_test(sim_io_tests
   SOURCES sim/yaml_reader_test.cc sim/csv_test.cc sim/replay_test.cc sim/scenario_test.cc
-          sim/sensor_model_test.cc sim/metrics_test.cc
+          sim/sensor_model_test.cc sim/metrics_test.cc sim/run_folder_test.cc
   LIBS refshape::sim)
 
 refshape_add_test(cli_tests

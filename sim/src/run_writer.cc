@@ -1,7 +1,12 @@
 #include "refshape/sim/run_writer.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,11 +53,67 @@ std::string JsonString(const std::string& s) {
   return out + "\"";
 }
 
-void WriteFile(const fs::path& path, const std::string& content) {
-  std::ofstream out(path, std::ios::binary);
-  out << content;
-  out.flush();
-  if (!out) throw std::runtime_error(path.string() + ": write failed (disk full or I/O error)");
+bool IsOutOfSpace(int err) { return err == ENOSPC || err == EDQUOT || err == EFBIG; }
+
+// "<path>: write failed: <reason>", with a hint when the reason is a full disk (ENOSPC), a quota
+// (EDQUOT) or a file size limit (EFBIG).
+std::runtime_error WriteFailed(const fs::path& shown, int err) {
+  return std::runtime_error(shown.string() + ": write failed: " + std::strerror(err) +
+                            (IsOutOfSpace(err) ? " (disk full?)" : ""));
+}
+
+// Writes `content` to a new file with POSIX calls, so that a failure has its reason (errno);
+// `shown` is the path named in the message (the final one, not the temporary folder's).
+void WriteNewFile(const fs::path& path, std::string_view content, const fs::path& shown) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteFailed(shown, errno);
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      throw WriteFailed(shown, err);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw WriteFailed(shown, errno);
+}
+
+std::string Hex32(std::uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(v));
+  return buf;
+}
+
+// A whole number written with digits only (JSON's non-negative integer), at most 19 digits.
+bool ParseBytes(const YAML::Node& n, std::uintmax_t* out) {
+  if (!n || !n.IsScalar()) return false;
+  const std::string& s = n.Scalar();
+  if (s.empty() || s.size() > 19 || s.find_first_not_of("0123456789") != std::string::npos)
+    return false;
+  *out = std::stoull(s);
+  return true;
+}
+
+bool ParseCrc(const YAML::Node& n, std::uint32_t* out) {
+  if (!n || !n.IsScalar()) return false;
+  const std::string& s = n.Scalar();
+  if (s.size() != 8 || s.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+    return false;
+  *out = static_cast<std::uint32_t>(std::stoul(s, nullptr, 16));
+  return true;
+}
+
+// A plain file name inside the run folder (no path, no control characters).
+bool PlainFileName(const std::string& name) {
+  if (name.empty() || name == "." || name == ".." || name == "manifest.json") return false;
+  return std::none_of(name.begin(), name.end(), [](char c) {
+    return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20;
+  });
 }
 
 YAML::Node Seq(const double* v, int n) {
@@ -101,7 +162,8 @@ std::string SceneYaml(const RunOutput& o) {
   return std::string(e.c_str()) + "\n";
 }
 
-std::string ManifestJson(const RunOutput& o) {
+std::string ManifestJson(const RunOutput& o,
+                         const std::vector<std::pair<std::string, FileDigest>>& files) {
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -111,7 +173,8 @@ std::string ManifestJson(const RunOutput& o) {
   os << "{\n  \"tool\": \"refshape\",\n  \"version\": " << JsonString(o.info.tool_version)
      << ",\n  \"git_revision\": " << JsonString(o.info.git_revision) << ",\n  \"seed\": " << o.info.seed
      << ",\n  \"host\": " << JsonString(host) << ",\n  \"created\": " << JsonString(when)
-     << ",\n  \"command_line\": " << JsonString(o.info.command_line) << "\n}\n";
+     << ",\n  \"command_line\": " << JsonString(o.info.command_line)
+     << ",\n  \"files\": " << ManifestFilesJson(files) << "\n}\n";
   return os.str();
 }
 
@@ -211,6 +274,122 @@ void WritePosesBin(std::ostream& os, const PoseRecord& poses) {
            static_cast<std::streamsize>(n_frames * (1 + 7 * n_bodies) * sizeof(double)));
 }
 
+FileDigest DigestBytes(std::string_view bytes) {
+  FileDigest d;
+  d.bytes = bytes.size();
+  uLong crc = ::crc32(0L, Z_NULL, 0);
+  const char* p = bytes.data();
+  for (std::size_t left = bytes.size(); left > 0;) {
+    const std::size_t n = std::min<std::size_t>(left, 1u << 30);  // crc32() takes a uInt length
+    crc = ::crc32(crc, reinterpret_cast<const Bytef*>(p), static_cast<uInt>(n));
+    p += n;
+    left -= n;
+  }
+  d.crc32 = static_cast<std::uint32_t>(crc);
+  return d;
+}
+
+FileDigest DigestFile(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    throw std::runtime_error(file.string() + ": cannot be read (" + std::strerror(errno) + ")");
+  FileDigest d;
+  uLong crc = ::crc32(0L, Z_NULL, 0);
+  std::vector<unsigned char> buf(1 << 16);
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw std::runtime_error(file.string() + ": cannot be read (" + std::strerror(err) + ")");
+    }
+    if (n == 0) break;
+    crc = ::crc32(crc, buf.data(), static_cast<uInt>(n));
+    d.bytes += static_cast<std::uintmax_t>(n);
+  }
+  ::close(fd);
+  d.crc32 = static_cast<std::uint32_t>(crc);
+  return d;
+}
+
+std::string ManifestFilesJson(const std::vector<std::pair<std::string, FileDigest>>& files) {
+  std::string out = "{";
+  for (std::size_t i = 0; i < files.size(); ++i)
+    out += (i ? ",\n    " : "\n    ") + JsonString(files[i].first) +
+           ": {\"bytes\": " + std::to_string(files[i].second.bytes) + ", \"crc32\": \"" +
+           Hex32(files[i].second.crc32) + "\"}";
+  return out + (files.empty() ? "}" : "\n  }");
+}
+
+std::string VerifyRunFolder(const fs::path& dir, const std::vector<std::string>& required) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return dir.string() + ": is not a folder";
+  const fs::path manifest = dir / "manifest.json";
+  const std::string m = manifest.string();
+  if (!fs::exists(manifest, ec)) return m + ": does not exist (not a complete run folder)";
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(m);  // JSON is YAML (flow style)
+  } catch (const YAML::Exception& e) {
+    return m + ": is not valid JSON (" + e.msg +
+           (e.mark.line >= 0 ? " at line " + std::to_string(e.mark.line + 1) : std::string()) +
+           "; truncated or corrupt?)";
+  }
+  if (!root.IsMap()) return m + ": is not valid (not a JSON object; truncated or corrupt?)";
+  const YAML::Node files = root["files"];
+  if (!files)
+    return m + ": has no file checksums (written by an older refshape, or corrupt)";
+  if (!files.IsMap()) return m + ": is not valid ('files' is not an object)";
+  for (const std::string& name : required)
+    if (!files[name]) return m + ": does not list " + name + " (corrupt?)";
+  for (auto it = files.begin(); it != files.end(); ++it) {
+    const std::string name = it->first.IsScalar() ? it->first.Scalar() : std::string();
+    if (!PlainFileName(name))
+      return m + ": is not valid (lists '" + name + "', not a file name of the folder)";
+    std::uintmax_t bytes = 0;
+    std::uint32_t crc = 0;
+    if (!it->second.IsMap() || !ParseBytes(it->second["bytes"], &bytes) ||
+        !ParseCrc(it->second["crc32"], &crc))
+      return m + ": is not valid (the entry of " + name +
+             " needs \"bytes\": a whole number and \"crc32\": 8 hex digits)";
+    const fs::path file = dir / name;
+    const std::string f = file.string();
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) {
+      if (errno == ENOENT)
+        return f + ": does not exist (manifest.json lists it: " + std::to_string(bytes) + " bytes)";
+      return f + ": cannot be read (" + std::strerror(errno) + ")";
+    }
+    if (!S_ISREG(st.st_mode)) return f + ": is not a regular file";
+    const auto size = static_cast<std::uintmax_t>(st.st_size);
+    if (size != bytes)
+      return f + ": size " + std::to_string(size) + " bytes, manifest.json says " +
+             std::to_string(bytes) + (size < bytes ? " (truncated?)" : " (appended to?)");
+    FileDigest d;
+    try {
+      d = DigestFile(file);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    if (d.bytes != bytes)
+      return f + ": size " + std::to_string(d.bytes) + " bytes while read, manifest.json says " +
+             std::to_string(bytes) + " (being written?)";
+    if (d.crc32 != crc)
+      return f + ": CRC-32 " + Hex32(d.crc32) + ", manifest.json says " + Hex32(crc) +
+             " (modified or corrupt)";
+  }
+  return {};
+}
+
+void CheckRunFolder(const fs::path& dir, const std::vector<std::string>& required) {
+  const std::string reason = VerifyRunFolder(dir, required);
+  if (!reason.empty())
+    throw InputError({}, reason +
+                             "; allowed: an intact run folder as `refshape run` writes it (run the "
+                             "scenario again)");
+}
+
 void WriteRunFolder(const fs::path& dir, const RunOutput& o) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::exists(dir / "manifest.json", ec))
@@ -219,31 +398,51 @@ void WriteRunFolder(const fs::path& dir, const RunOutput& o) {
                      "folder, or an earlier run's folder to replace");
   const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
-  if (ec)
-    throw InputError({parent.string(), 0}, "cannot be created (" + ec.message() + ")");
+  if (ec) {
+    if (IsOutOfSpace(ec.value())) throw WriteFailed(parent, ec.value());
+    // Name what is in the way: the nearest existing ancestor, if it is not a folder.
+    fs::path p = parent;
+    std::error_code ec2;
+    while (p.has_parent_path() && p != p.parent_path() && !fs::exists(p, ec2)) p = p.parent_path();
+    if (fs::exists(p, ec2) && !fs::is_directory(p, ec2))
+      throw InputError({dir.string(), 0}, "cannot be created: " + p.string() +
+                                              " is a file, not a folder; allowed: a folder in a "
+                                              "writable location");
+    throw InputError({parent.string(), 0}, "cannot be created (" + ec.message() +
+                                               "); allowed: a folder in a writable location");
+  }
   const fs::path tmp = parent / ("." + dir.filename().string() + ".partial-" + std::to_string(::getpid()));
   fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec) || ec)
+  if (!fs::create_directory(tmp, ec) || ec) {
+    if (IsOutOfSpace(ec.value())) throw WriteFailed(dir, ec.value());
     throw InputError({dir.string(), 0}, "cannot be written (" + ec.message() +
                                             "); allowed: a folder in a writable location");
+  }
   try {
+    std::vector<std::pair<std::string, FileDigest>> digests;
+    auto put = [&](const char* name, std::string_view content) {
+      WriteNewFile(tmp / name, content, dir / name);
+      digests.emplace_back(name, DigestBytes(content));
+    };
     {
-      std::ofstream ts(tmp / "timeseries.csv", std::ios::binary);
+      std::ostringstream ts;
       WriteTimeseriesCsv(ts, o.record, o.decimation);
-      ts.flush();
-      if (!ts) throw std::runtime_error((dir / "timeseries.csv").string() + ": write failed (disk full?)");
+      put("timeseries.csv", ts.view());
     }
-    WriteFile(tmp / "metrics.json", MetricsJson(o.metrics, o.info));
-    WriteFile(tmp / "scenario.resolved.yaml", o.resolved_scenario_yaml);
-    WriteFile(tmp / "scene.yaml", SceneYaml(o));
+    put("metrics.json", MetricsJson(o.metrics, o.info));
+    put("scenario.resolved.yaml", o.resolved_scenario_yaml);
+    put("scene.yaml", SceneYaml(o));
     {
-      std::ofstream pb(tmp / "poses.bin", std::ios::binary);
+      std::ostringstream pb;
       WritePosesBin(pb, o.poses);
-      pb.flush();
-      if (!pb) throw std::runtime_error((dir / "poses.bin").string() + ": write failed (disk full?)");
+      put("poses.bin", pb.view());
     }
-    // The manifest last: its presence marks a complete folder.
-    WriteFile(tmp / "manifest.json", ManifestJson(o));
+    // The manifest last: its presence marks a complete folder; it holds every file's size and
+    // CRC-32, so that a reader can tell an intact folder from a damaged one.
+    WriteNewFile(tmp / "manifest.json", ManifestJson(o, digests), dir / "manifest.json");
+    // What is on disk is what was meant (a file system that lost or cut a write is caught here).
+    if (std::string bad = VerifyRunFolder(tmp); !bad.empty())
+      throw std::runtime_error(dir.string() + ": the written folder does not read back intact: " + bad);
     if (fs::exists(dir, ec)) fs::remove_all(dir);
     fs::rename(tmp, dir);
   } catch (...) {
