@@ -11,6 +11,7 @@
 #include "refshape/sim/io/csv.h"
 #include "refshape/sim/io/input_error.h"
 #include "refshape/sim/io/yaml_reader.h"
+#include "refshape/sim/run_writer.h"
 
 namespace refshape::render {
 namespace {
@@ -157,20 +158,23 @@ PoseTrack LoadPoseTrack(const std::filesystem::path& poses_bin, int expected_bod
   if (static_cast<int>(n_bodies) != expected_bodies)
     throw InputError({file, 0}, "n_bodies", std::to_string(n_bodies),
                      "does not match scene.yaml", std::to_string(expected_bodies) + " bodies");
+  (void)warnings;  // nothing to warn about: the file is exactly right or an error
   const std::size_t frame_bytes = sizeof(double) * (1 + 7 * static_cast<std::size_t>(n_bodies));
   const std::size_t payload = bytes.size() - kPoseHeaderBytes;
-  std::size_t complete = payload / frame_bytes;
-  if (payload % frame_bytes != 0 && warnings)
-    warnings->push_back(file + ": truncated last frame (" + std::to_string(payload % frame_bytes) +
-                        " bytes) ignored");
-  if (n_frames != 0) {
-    if (n_frames < complete) complete = n_frames;  // trailing bytes beyond the declared frames
-    else if (n_frames > complete && warnings)
-      warnings->push_back(file + ": header says " + std::to_string(n_frames) + " frames, file holds " +
-                          std::to_string(complete) + "; using " + std::to_string(complete));
-  }
+  // Exactly 16 + n_frames * (1 + 7 n_bodies) * 8 bytes: a cut or padded file is damaged, not
+  // something to guess around (the writer renames its folder into place only when complete).
+  if (payload % frame_bytes != 0 || payload / frame_bytes != n_frames)
+    throw InputError({file, 0}, "size " + std::to_string(bytes.size()) + " bytes, the header says " +
+                                    std::to_string(n_frames) + " frames of " +
+                                    std::to_string(n_bodies) + " bodies, which is " +
+                                    std::to_string(kPoseHeaderBytes) + " + " +
+                                    std::to_string(n_frames) + " x " + std::to_string(frame_bytes) +
+                                    " bytes (truncated or corrupt); allowed: poses.bin as written "
+                                    "by `refshape run`");
+  const std::size_t complete = n_frames;
   if (complete == 0)
-    throw InputError({file, 0}, "holds no complete pose frame; allowed: at least one frame");
+    throw InputError({file, 0}, "holds no pose frame (the run recorded none: record.pose_rate 0?); "
+                                "allowed: at least one frame");
   PoseTrack track;
   track.n_bodies = static_cast<int>(n_bodies);
   track.t.resize(complete);
@@ -253,6 +257,8 @@ RecordedRun LoadRecordedRun(const std::filesystem::path& run_dir) {
   if (!std::filesystem::is_directory(run_dir, ec))
     throw InputError({run_dir.string(), 0}, "is not a folder; allowed: a run folder written by "
                                             "`refshape run`");
+  // A folder whose files do not match its manifest (cut, modified, missing) is not drawn.
+  sim::CheckRunFolder(run_dir, {"scene.yaml", "poses.bin"});
   RecordedRun run;
   run.dir = run_dir;
   run.scene = LoadScene(run_dir / "scene.yaml", run_dir);

@@ -53,17 +53,67 @@ TEST(RecordedRun, InterpolatesPositionsLinearlyAndOrientationsBySlerp) {
   EXPECT_LT((X[2].translation() - testing::SyntheticSensorPosition(1.0, 1.0)).norm(), 1e-12);
 }
 
-TEST(RecordedRun, InterruptedWriterFrameCountIsInferredAndTruncatedFrameDropped) {
-  TempDir dir("trunc");
+// poses.bin must be exactly 16 + n_frames (1 + 7 n_bodies) 8 bytes: a cut, padded or miscounted
+// file is an error naming the sizes, never a guess.
+TEST(RecordedRun, PoseFileOfTheWrongSizeIsAnError) {
+  auto expect_error = [](const std::filesystem::path& file, const std::string& must) {
+    try {
+      LoadPoseTrack(file, 5, nullptr);
+      ADD_FAILURE() << "accepted " << file;
+    } catch (const sim::InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(file.string() + ": ", 0), 0u) << msg;
+      EXPECT_NE(msg.find(must), std::string::npos) << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    }
+  };
+  // 101 frames of 5 bodies: 16 + 101 x 288 = 29104 bytes.
+  TempDir cut("trunc");
   SyntheticRunSpec spec;
-  spec.write_n_frames = false;
   spec.truncate_bytes = 20;
-  WriteSyntheticRun(dir.path(), spec);
-  std::vector<std::string> warnings;
-  const PoseTrack track = LoadPoseTrack(dir / "poses.bin", 5, &warnings);
-  EXPECT_EQ(track.frames(), 100);  // 101 written, the last one cut
-  ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_NE(warnings[0].find("truncated last frame"), std::string::npos) << warnings[0];
+  WriteSyntheticRun(cut.path(), spec);
+  expect_error(cut / "poses.bin", "size 29084 bytes, the header says 101 frames of 5 bodies, which "
+                                  "is 16 + 101 x 288 bytes (truncated or corrupt)");
+  TempDir zero("zeroframes");
+  spec = {};
+  spec.write_n_frames = false;
+  WriteSyntheticRun(zero.path(), spec);
+  expect_error(zero / "poses.bin", "the header says 0 frames");
+  TempDir padded("padded");
+  WriteSyntheticRun(padded.path());
+  std::ofstream(padded / "poses.bin", std::ios::binary | std::ios::app) << std::string(288, '\0');
+  expect_error(padded / "poses.bin", "size 29392 bytes");
+  testing::WritePoseFile(padded / "empty.bin", 5, {}, {}, 0);
+  expect_error(padded / "empty.bin", "holds no pose frame");
+  // The intact file loads every frame.
+  TempDir intact("intact");
+  WriteSyntheticRun(intact.path());
+  EXPECT_EQ(LoadPoseTrack(intact / "poses.bin", 5, nullptr).frames(), 101);
+}
+
+TEST(RecordedRun, AFolderThatFailsItsManifestIsNotLoaded) {
+  TempDir dir("damaged");
+  WriteSyntheticRun(dir.path());
+  ASSERT_NO_THROW(LoadRecordedRun(dir.path()));
+  std::filesystem::resize_file(dir / "timeseries.csv", 100);
+  try {
+    LoadRecordedRun(dir.path());
+    FAIL() << "a truncated folder was loaded";
+  } catch (const sim::InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind((dir / "timeseries.csv").string() + ": size 100 bytes, manifest.json says ", 0), 0u)
+        << msg;
+  }
+  // A folder from before the checksums (or without a manifest) is refused with that reason.
+  std::ofstream(dir / "manifest.json") << "{\"tool\": \"refshape\", \"version\": \"0.1.0\"}\n";
+  try {
+    LoadRecordedRun(dir.path());
+    FAIL() << "an unverifiable folder was loaded";
+  } catch (const sim::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("has no file checksums (written by an older refshape, or corrupt)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(RecordedRun, MissingPosesIsAClearError) {

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "refshape/sim/run_writer.h"
+
 namespace refshape::render::testing {
 
 Eigen::Vector3d SyntheticSensorPosition(double t, double duration) {
@@ -117,6 +119,13 @@ void WriteSyntheticRun(const std::filesystem::path& dir, const SyntheticRunSpec&
                     tr, sn.x(), sn.y(), sn.z(), sd.x(), sd.y(), sd.z(), fy, tr >= tc ? 1 : 0);
       csv << line;
     }
+  }
+  if (spec.manifest) {
+    std::vector<std::pair<std::string, sim::FileDigest>> files;
+    for (const char* name : {"marker.stl", "scene.yaml", "poses.bin", "timeseries.csv"})
+      if (std::filesystem::exists(dir / name)) files.emplace_back(name, sim::DigestFile(dir / name));
+    std::ofstream(dir / "manifest.json")
+        << "{\n  \"tool\": \"synthetic\",\n  \"files\": " << sim::ManifestFilesJson(files) << "\n}\n";
   }
 }
 

@@ -20,12 +20,15 @@ struct SyntheticRunSpec {
   double duration = 1.0;    // s
   double pose_rate = 100.0; // poses per second
   double csv_rate = 500.0;  // timeseries rows per second
-  bool write_n_frames = true;       // false: header n_frames = 0 (interrupted writer)
+  bool write_n_frames = true;       // false: header n_frames = 0 (as an interrupted writer would)
   int truncate_bytes = 0;           // bytes cut from the end of poses.bin
   bool timeseries = true;
+  bool manifest = true;             // manifest.json with the files' sizes and CRC-32 (as refshape run)
 };
 
-// Writes scene.yaml, poses.bin, timeseries.csv and marker.stl into `dir` (created).
+// Writes scene.yaml, poses.bin, timeseries.csv and marker.stl into `dir` (created), then
+// manifest.json listing them (after any truncation: the folder verifies, poses.bin's own check
+// has to catch it).
 void WriteSyntheticRun(const std::filesystem::path& dir, const SyntheticRunSpec& spec = {});
 
 // The position of the sensor body at time t (what the run records).

@@ -18,9 +18,13 @@
 //   on load), rgba to [0.7,0.7,0.7,1], scale to [1,1,1].
 //
 // RUN_DIR/poses.bin (little-endian)
-//   char[8] "RSPOSE01", uint32 n_bodies, uint32 n_frames (0 = writer interrupted: inferred from size),
-//   then per frame: double t [s], n_bodies x 7 doubles (px, py, pz, qw, qx, qy, qz) = X_WB [m].
-//   A truncated last frame is dropped with a warning; t must be strictly increasing.
+//   char[8] "RSPOSE01", uint32 n_bodies, uint32 n_frames, then per frame: double t [s],
+//   n_bodies x 7 doubles (px, py, pz, qw, qx, qy, qz) = X_WB [m]. The size must be exactly
+//   16 + n_frames (1 + 7 n_bodies) 8 bytes (anything else is an error: truncated or corrupt);
+//   t must be strictly increasing.
+//
+// RUN_DIR/manifest.json: LoadRecordedRun first checks the folder with sim::CheckRunFolder (every
+// file's size and CRC-32 against the manifest; sim/run_writer.h) and refuses a damaged one.
 //
 // RUN_DIR/timeseries.csv (optional; without it there are no overlays, with a warning)
 //   columns used: t, sn_x..z (nominal reference, m), sd_x..z (shaped reference, m),
@@ -89,7 +93,9 @@ struct RecordedRun {
   std::vector<std::string> warnings;  // one line each, for stderr
 };
 
-// Throws sim::InputError (one line naming the file, key and value) for a missing or malformed file.
+// Throws sim::InputError (one line naming the file, key and value) for a missing or malformed file;
+// LoadRecordedRun also for a folder that fails sim::VerifyRunFolder (scene.yaml and poses.bin must
+// be listed in its manifest.json).
 SceneDescription LoadScene(const std::filesystem::path& scene_yaml, const std::filesystem::path& run_dir);
 PoseTrack LoadPoseTrack(const std::filesystem::path& poses_bin, int expected_bodies,
                         std::vector<std::string>* warnings);
