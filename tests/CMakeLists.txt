@@ -70,7 +70,7 @@ refshape_add_test(sim_validation_tests
 # The sweep engine, against a fake `refshape run` (tests/bench/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.
 add_executable(sweep_fake_runner bench/fake_runner.cc)
-target_link_libraries(sweep_fake_runner PRIVATE yaml-cpp refshape::warnings)
+target_link_libraries(sweep_fake_runner PRIVATE yaml-cpp ZLIB::ZLIB refshape::warnings)
 set_target_properties(sweep_fake_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_executable(sweep_driver bench/sweep_driver.cc)
 target_link_libraries(sweep_driver PRIVATE refshape::bench refshape::warnings)

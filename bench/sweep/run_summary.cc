@@ -66,9 +66,14 @@ FlatMetrics ReadFlatMetrics(const std::filesystem::path& file) {
   try {
     root = YAML::Load(ss.str());  // JSON is YAML (flow style)
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file.string() + ": is not valid JSON (" + e.msg + ")");
+    const std::string at = e.mark.line >= 0 ? ":" + std::to_string(e.mark.line + 1) : "";
+    throw std::runtime_error(file.string() + at + ": is not valid JSON (" + e.msg +
+                             "; truncated or corrupt?)");
   }
-  if (!root.IsMap()) throw std::runtime_error(file.string() + ": is not a JSON object");
+  if (!root.IsMap())
+    throw std::runtime_error(file.string() + ": is not a JSON object (" +
+                             (root.IsNull() ? std::string("empty") : "not {...}") +
+                             "; truncated or corrupt?)");
   FlatMetrics out;
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();

@@ -24,6 +24,7 @@
 #include "refshape/sim/io/atomic_file.h"
 #include "refshape/sim/io/input_error.h"
 #include "refshape/sim/io/yaml_reader.h"
+#include "refshape/sim/run_writer.h"
 #include "run_summary.h"
 #include "sweep_spec.h"
 
@@ -272,7 +273,7 @@ class Sweep {
   std::vector<SummaryRow> rows_;  // sized once, in Prepare(); PointState::row points here
   std::vector<PointState> state_;
   std::vector<Running> running_;
-  std::size_t skipped_ = 0, finished_now_ = 0;
+  std::size_t skipped_ = 0, damaged_ = 0, finished_now_ = 0;
   Clock::time_point t0_ = Clock::now();
   std::size_t drawn_state_ = static_cast<std::size_t>(-1);
   Clock::time_point drawn_at_{};
@@ -306,18 +307,34 @@ void Sweep::Prepare() {
               "resolves to (was the base scenario edited?); allowed: the same sweep to "
               "resume it, or another --out folder");
     if (old_point != resolved_[i]) sim::WriteFileAtomically(point_file, resolved_[i]);
+    // An earlier run counts only if its folder verifies against its manifest (every file's size
+    // and CRC-32) and its metrics read; anything else is reported, removed and run again.
+    std::string damage;
     if (done) {
+      damage = sim::VerifyRunFolder(run);
+      if (damage.empty()) {
+        try {
+          s.row->metrics = ReadFlatMetrics(run / "metrics.json");
+          if (s.row->metrics.status.empty())
+            damage = (run / "metrics.json").string() + ": has no status";
+        } catch (const std::exception& e) {
+          damage = e.what();
+        }
+      }
+    }
+    if (done && damage.empty()) {
       s.complete = true;
       ++skipped_;
-      try {
-        s.row->metrics = ReadFlatMetrics(run / "metrics.json");
-        s.row->status = s.row->metrics.status.empty() ? "failed: metrics.json has no status"
-                                                      : s.row->metrics.status;
-      } catch (const std::exception& e) {
-        s.row->status = std::string("failed: ") + e.what();
-      }
+      s.row->status = s.row->metrics.status;
     } else {
+      if (done) {
+        std::fprintf(stderr, "refshape sweep: run %s is not intact, it runs again: %s\n",
+                     s.name.c_str(), damage.c_str());
+        s.row->metrics = {};
+        ++damaged_;
+      }
       if (fs::exists(run, ec)) fs::remove_all(run, ec);  // not a complete run: redo it
+      if (ec) throw std::runtime_error(run.string() + ": cannot be removed (" + ec.message() + ")");
       s.row->status = "pending";
     }
   }
@@ -360,7 +377,10 @@ void Sweep::Finish(Running& r, const ChildExit& exit) {
   s.complete = true;
   ++finished_now_;
   s.row->metrics = {};
-  if (folder) {
+  const std::string damage = folder ? sim::VerifyRunFolder(run) : std::string();
+  if (folder && !damage.empty()) {
+    s.row->status = "failed: its run folder is not intact: " + damage;  // redone on resume
+  } else if (folder) {
     try {
       s.row->metrics = ReadFlatMetrics(run / "metrics.json");
       s.row->status = s.row->metrics.status;
@@ -443,8 +463,10 @@ void Sweep::Progress(const PointState* finished, double run_seconds) {
 int Sweep::Run() {
   Prepare();
   WriteSummary();
-  std::fprintf(stderr, "refshape sweep: %zu runs (%zu already complete), %d at a time -> %s\n",
-               state_.size(), skipped_, jobs_, dir_.c_str());
+  std::fprintf(stderr, "refshape sweep: %zu runs (%zu already complete%s), %d at a time -> %s\n",
+               state_.size(), skipped_,
+               damaged_ > 0 ? (", " + std::to_string(damaged_) + " damaged, run again").c_str() : "",
+               jobs_, dir_.c_str());
   std::size_t next = 0;
   bool interrupted = false;
   std::optional<Clock::time_point> kill_at;

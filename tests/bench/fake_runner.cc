@@ -1,7 +1,7 @@
 // A stand-in for `refshape run POINT.yaml --out DIR` in the sweep tests: it reads the point's
 // resolved scenario, writes a run folder the way the simulator does (assembled as
-// .NAME.partial-PID, manifest.json last, renamed into place) with metrics that are simple functions
-// of the point:
+// .NAME.partial-PID, manifest.json last with every file's size and CRC-32, renamed into place;
+// sim/run_writer.h) with metrics that are simple functions of the point:
 //   peak_force = k * v, peak_force_axis = [k, v, null], after_contact_displacement = v / k
 // (k = strategy.shaper.k, v = trajectory.contact_velocity), and misbehaves on purpose for some k:
 //   k = 13   diverges: writes its folder with status "diverged: fake divergence", exits 1
@@ -10,12 +10,18 @@
 //   k = 999  hangs (sleeps until killed)
 // Environment: FAKE_RUN_SLEEP_MS (sleep, default 0), FAKE_RUN_WORK (millions of iterations of a
 // CPU-bound loop, default 0; about 1 ns each here),
-// FAKE_RUN_LOG (a file to which "start NAME" and "done NAME" lines are appended),
-// FAKE_RUN_IGNORE_TERM=1 (ignore SIGTERM, so only SIGKILL ends it).
+// FAKE_RUN_LOG (a file to which "start NAME PID", "writing NAME" and "done NAME" lines are
+// appended), FAKE_RUN_IGNORE_TERM=1 (ignore SIGTERM, so only SIGKILL ends it),
+// FAKE_RUN_WRITE_PAUSE_MS (sleep after writing the data files into the temporary folder, before
+// the manifest and the rename: the window in which a kill leaves a half-written folder).
+// FAKE_RUN_CORRUPT=1 (flip one byte of metrics.json after the manifest recorded its checksum: a
+// folder that does not verify).
+// The manifest is written here independently of sim/run_writer.cc, from the format it documents.
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
+#include <zlib.h>
 
 #include <chrono>
 #include <cstdio>
@@ -24,6 +30,8 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -50,6 +58,17 @@ void Write(const fs::path& file, const std::string& text) {
   out << text;
 }
 
+// manifest.json's "files" entry of one file: {"bytes": N, "crc32": "8 hex digits"}.
+std::string Entry(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const uLong crc = ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
+                            static_cast<uInt>(bytes.size()));
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "{\"bytes\": %zu, \"crc32\": \"%08lx\"}", bytes.size(), crc);
+  return buf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -65,7 +84,7 @@ int main(int argc, char** argv) {
   const YAML::Node kn = s["strategy"]["shaper"]["k"];
   const double k = kn.IsSequence() ? kn[0].as<double>() : kn.as<double>();
   const double v = s["trajectory"]["contact_velocity"].as<double>();
-  Note("start " + name);
+  Note("start " + name + " " + std::to_string(::getpid()));
 
   const fs::path tmp = out.parent_path() / ("." + name + ".partial-" + std::to_string(::getpid()));
   fs::create_directories(tmp);
@@ -105,9 +124,29 @@ int main(int argc, char** argv) {
                 "\"peak_over_limit\": %.17g, \"pass\": %s}\n}\n",
                 diverged ? "diverged: fake divergence" : "ok", k * v, k, v, v / k, k * v / 320.0,
                 k * v < 320.0 ? "true" : "false");
+  Write(tmp / "timeseries.csv", "t,peak\n0," + std::to_string(k * v) + "\n");
   Write(tmp / "metrics.json", metrics);
   fs::copy_file(point, tmp / "scenario.resolved.yaml");
-  Write(tmp / "manifest.json", "{\"tool\": \"fake_runner\"}\n");
+  Write(tmp / "scene.yaml", "format: refshape-scene-1\nbodies: [{name: tip}]\n");
+  // poses.bin: the header and one frame of one body (t = 0, identity pose).
+  std::string poses("RSPOSE01\x01\0\0\0\x01\0\0\0", 16);
+  const double frame[8] = {0, 0, 0, 0, 1, 0, 0, 0};
+  poses.append(reinterpret_cast<const char*>(frame), sizeof frame);
+  Write(tmp / "poses.bin", poses);
+  Note("writing " + name);
+  if (const long ms = EnvMs("FAKE_RUN_WRITE_PAUSE_MS"); ms > 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+  std::string manifest = "{\n  \"tool\": \"fake_runner\",\n  \"files\": {";
+  const char* files[] = {"timeseries.csv", "metrics.json", "scenario.resolved.yaml", "scene.yaml",
+                         "poses.bin"};
+  for (std::size_t i = 0; i < 5; ++i)
+    manifest += std::string(i ? ",\n" : "\n") + "    \"" + files[i] + "\": " + Entry(tmp / files[i]);
+  Write(tmp / "manifest.json", manifest + "\n  }\n}\n");
+  if (const char* c = std::getenv("FAKE_RUN_CORRUPT"); c && std::string(c) == "1") {
+    std::fstream f(tmp / "metrics.json", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(3);
+    f.put('X');
+  }
   if (fs::exists(out)) fs::remove_all(out);
   fs::rename(tmp, out);
   Note("done " + name);

@@ -50,7 +50,19 @@ TEST_F(RunSummaryTest, UnreadableMetricsAreAnErrorNamingTheFile) {
     ReadFlatMetrics(dir_ / "metrics.json");
     FAIL() << "a truncated file was read";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("metrics.json: is not valid JSON"), std::string::npos);
+    // The file and the line where the parser gave up, and what it probably means.
+    EXPECT_NE(std::string(e.what()).find("metrics.json:1: is not valid JSON ("), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("; truncated or corrupt?)"), std::string::npos) << e.what();
+  }
+  testing::WriteText(dir_ / "metrics.json", "");
+  try {
+    ReadFlatMetrics(dir_ / "metrics.json");
+    FAIL() << "an empty file was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.json: is not a JSON object (empty;"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(ReadFlatMetrics(dir_ / "absent.json"), std::runtime_error);
 }

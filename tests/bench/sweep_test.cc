@@ -1,20 +1,25 @@
 // The sweep engine (bench/sweep/sweep_command.h) end to end, against the fake `refshape run` of
 // fake_runner.cc: summary contents, failing, diverging, crashing and hanging runs, resume, SIGTERM,
-// and SIGKILL of the sweep itself followed by a restart.
+// SIGKILL of the sweep itself (and of its runs in the middle of writing) followed by a restart, and
+// earlier run folders that were damaged afterwards (detected, reported, run again).
 #include "sweep/sweep_command.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <set>
 #include <optional>
 #include <thread>
 #include <vector>
 
 #include "refshape/sim/io/input_error.h"
+#include "refshape/sim/run_writer.h"
 #include "sweep/child_process.h"
 #include "sweep/run_summary.h"
 #include "sweep_test_util.h"
@@ -97,11 +102,58 @@ class FakeEnv {
     ::setenv("FAKE_RUN_IGNORE_TERM", ignore_term ? "1" : "0", 1);
   }
   ~FakeEnv() {
-    for (const char* v :
-         {"FAKE_RUN_LOG", "FAKE_RUN_SLEEP_MS", "FAKE_RUN_WORK", "FAKE_RUN_IGNORE_TERM"})
+    for (const char* v : {"FAKE_RUN_LOG", "FAKE_RUN_SLEEP_MS", "FAKE_RUN_WORK",
+                          "FAKE_RUN_IGNORE_TERM", "FAKE_RUN_WRITE_PAUSE_MS", "FAKE_RUN_CORRUPT"})
       ::unsetenv(v);
   }
 };
+
+std::string RunName(std::size_t i) {
+  char name[16];
+  std::snprintf(name, sizeof name, "%04zu", i);
+  return name;
+}
+
+// The pids of the runs that started ("start NAME PID") and have not finished ("done NAME").
+std::vector<pid_t> UnfinishedRuns(const fs::path& log) {
+  std::istringstream in(ReadText(log));
+  std::map<std::string, pid_t> started;
+  std::set<std::string> done;
+  for (std::string what, name; in >> what >> name;) {
+    if (what == "start") {
+      long pid = 0;
+      in >> pid;
+      started[name] = static_cast<pid_t>(pid);
+    } else if (what == "done") {
+      done.insert(name);
+    }
+  }
+  std::vector<pid_t> out;
+  for (const auto& [name, pid] : started)
+    if (!done.count(name)) out.push_back(pid);
+  return out;
+}
+
+// Every point's result exactly once: one summary row per point, in order, ok, with the metric of
+// its own point (peak_force = k v, v = 0.1); in runs/ exactly one intact folder and one log per
+// point and nothing else (no duplicate, no temporary folder).
+void ExpectEveryPointExactlyOnce(const fs::path& out, const std::vector<double>& k) {
+  const std::vector<Row> rows = ReadSummary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), k.size());
+  std::set<std::string> expected;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    EXPECT_EQ(rows[i].at("index"), std::to_string(i));
+    EXPECT_EQ(rows[i].at("run"), "runs/" + RunName(i));
+    EXPECT_EQ(rows[i].at("status"), "ok") << i;
+    EXPECT_DOUBLE_EQ(Num(rows[i].at("peak_force")), k[i] * 0.1) << i;
+    EXPECT_EQ(sim::VerifyRunFolder(out / "runs" / RunName(i)), "") << i;
+    expected.insert(RunName(i));
+    expected.insert(RunName(i) + ".log");
+  }
+  std::set<std::string> found;
+  for (const auto& e : fs::directory_iterator(out / "runs")) found.insert(e.path().filename().string());
+  EXPECT_EQ(found, expected);
+}
 
 class SweepTest : public ::testing::Test {
  protected:
@@ -409,10 +461,38 @@ TEST_F(SweepTest, SigkillOfTheSweepThenRestartCompletesEveryPointExactlyOnce) {
     EXPECT_EQ(CountLines(log_, std::string("start ") + name), 1) << name;
     EXPECT_EQ(CountLines(log_, std::string("done ") + name), 1) << name;
   }
-  const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
-  ASSERT_EQ(rows.size(), 8u);
-  for (const Row& r : rows) EXPECT_EQ(r.at("status"), "ok");
-  EXPECT_FALSE(HasPartials(out() / "runs"));
+  ExpectEveryPointExactlyOnce(out(), {1, 2, 3, 4, 5, 6, 8, 9});
+}
+
+TEST_F(SweepTest, SigkillOfTheSweepAndItsRunsWhileWritingThenRestartRedoesThoseRunsOnce) {
+  // As if the machine had gone down: the sweep and its running runs die at once, two of them with
+  // their folder half-written (data files in .NNNN.partial-PID, no manifest yet).
+  const std::vector<double> k = {1, 2, 3, 4, 5, 6};
+  SweepFile("[1, 2, 3, 4, 5, 6]");
+  FakeEnv env(log_, 0);
+  ::setenv("FAKE_RUN_WRITE_PAUSE_MS", "600", 1);
+  std::unique_ptr<ChildProcess> first = StartDriver(2);
+  ASSERT_TRUE(WaitForLine("done", 2, 20.0));
+  ASSERT_TRUE(WaitForLine("writing", 4, 20.0));  // runs 2 and 3 are inside their pause
+  ::kill(first->pid(), SIGKILL);
+  ASSERT_TRUE(WaitFor(*first, 5.0).has_value());
+  int killed = 0;
+  for (pid_t pid : UnfinishedRuns(log_)) killed += ::kill(pid, SIGKILL) == 0 ? 1 : 0;
+  ASSERT_GE(killed, 1);
+  EXPECT_TRUE(HasPartials(out() / "runs"));  // the half-written folders are there
+  const int done_before = CountLines(log_, "done"), started_before = CountLines(log_, "start");
+
+  ::setenv("FAKE_RUN_WRITE_PAUSE_MS", "0", 1);
+  std::unique_ptr<ChildProcess> second = StartDriver(2);
+  const std::optional<ChildExit> e2 = WaitFor(*second, 20.0);
+  ASSERT_TRUE(e2.has_value());
+  EXPECT_EQ(e2->code, kSweepExitOk) << ReadText(dir_ / "driver.log");
+  for (std::size_t i = 0; i < k.size(); ++i)
+    EXPECT_EQ(CountLines(log_, "done " + RunName(i)), 1) << i;  // each result made once
+  EXPECT_EQ(CountLines(log_, "done"), 6);
+  // The restart ran exactly the points without a complete folder, the killed ones among them.
+  EXPECT_EQ(CountLines(log_, "start"), started_before + (6 - done_before)) << ReadText(log_);
+  ExpectEveryPointExactlyOnce(out(), k);
 }
 
 TEST_F(SweepTest, ASecondSweepOnABusyFolderIsRefused) {
@@ -432,6 +512,107 @@ TEST_F(SweepTest, ASecondSweepOnABusyFolderIsRefused) {
   const std::optional<ChildExit> e = WaitFor(*first, 10.0);
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->code, kSweepExitOk);
+}
+
+// A complete sweep whose run 0001 is damaged afterwards, then resumed: the damage is reported on
+// stderr (run and reason), the run is made again, and the summary has every point ok exactly once.
+class DamagedRunTest : public SweepTest {
+ protected:
+  void ResumeAfter(const std::function<void(const fs::path& run)>& damage,
+                   const std::string& reason) {
+    SweepFile("[5, 10, 20]");
+    FakeEnv env(log_, 0);
+    ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+    const fs::path run = out() / "runs" / "0001";
+    auto snapshot = [&] {
+      std::map<std::string, std::string> files;
+      for (const auto& e : fs::directory_iterator(run))
+        files[e.path().filename().string()] = ReadText(e.path());
+      return files;
+    };
+    const auto before = snapshot();
+    damage(run);
+    ASSERT_NE(snapshot(), before) << "the damage was not done";
+    ::testing::internal::CaptureStderr();
+    const int rc = RunSweepCommand(Options());
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(rc, kSweepExitOk) << err;
+    const std::string line = "refshape sweep: run 0001 is not intact, it runs again: ";
+    const std::size_t at = err.find(line);
+    ASSERT_NE(at, std::string::npos) << err;
+    const std::string said = err.substr(at + line.size(), err.find('\n', at) - at - line.size());
+    EXPECT_NE(said.find(reason), std::string::npos) << said;
+    EXPECT_NE(err.find("(2 already complete, 1 damaged, run again)"), std::string::npos) << err;
+    EXPECT_EQ(CountLines(log_, "start 0000"), 1);
+    EXPECT_EQ(CountLines(log_, "start 0001"), 2);
+    EXPECT_EQ(CountLines(log_, "start 0002"), 1);
+    ExpectEveryPointExactlyOnce(out(), {5, 10, 20});
+  }
+};
+
+TEST_F(DamagedRunTest, TruncatedMetricsAreRunAgain) {
+  ResumeAfter([](const fs::path& run) { fs::resize_file(run / "metrics.json", 40); },
+              "runs/0001/metrics.json: size 40 bytes, manifest.json says ");
+}
+
+TEST_F(DamagedRunTest, AFlippedByteInTheTimeSeriesIsRunAgain) {
+  ResumeAfter(
+      [](const fs::path& run) {
+        std::string ts = ReadText(run / "timeseries.csv");
+        ts[ts.size() - 2] ^= 0x04;
+        WriteText(run / "timeseries.csv", ts);
+      },
+      "runs/0001/timeseries.csv: CRC-32 ");
+}
+
+TEST_F(DamagedRunTest, AMissingPoseFileIsRunAgain) {
+  ResumeAfter([](const fs::path& run) { fs::remove(run / "poses.bin"); },
+              "runs/0001/poses.bin: does not exist");
+}
+
+TEST_F(DamagedRunTest, ACorruptManifestIsRunAgain) {
+  ResumeAfter(
+      [](const fs::path& run) {
+        const std::string m = ReadText(run / "manifest.json");
+        WriteText(run / "manifest.json", m.substr(0, m.size() / 2));
+      },
+      "runs/0001/manifest.json: is not valid JSON");
+}
+
+TEST_F(DamagedRunTest, AManifestWithoutChecksumsIsRunAgain) {
+  ResumeAfter([](const fs::path& run) { WriteText(run / "manifest.json", "{\"tool\": \"refshape\"}\n"); },
+              "runs/0001/manifest.json: has no file checksums (written by an older refshape");
+}
+
+TEST_F(DamagedRunTest, MetricsThatMatchTheManifestButDoNotParseAreRunAgain) {
+  // A writer that wrote garbage and recorded its checksum: the folder verifies, the metrics do not.
+  ResumeAfter(
+      [](const fs::path& run) {
+        WriteText(run / "metrics.json", "{\"status\": ");
+        std::vector<std::pair<std::string, sim::FileDigest>> files;
+        for (const std::string& f : sim::RunFolderFiles()) files.emplace_back(f, sim::DigestFile(run / f));
+        WriteText(run / "manifest.json", "{\"files\": " + sim::ManifestFilesJson(files) + "}\n");
+        ASSERT_EQ(sim::VerifyRunFolder(run), "");
+      },
+      "runs/0001/metrics.json:1: is not valid JSON");
+}
+
+TEST_F(SweepTest, ARunWhoseFolderDoesNotVerifyIsAFailureAndIsRedoneOnResume) {
+  SweepFile("[5, 10]");
+  FakeEnv env(log_, 0);
+  ::setenv("FAKE_RUN_CORRUPT", "1", 1);
+  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  for (const Row& r : rows) {
+    EXPECT_EQ(r.at("status").rfind("failed: its run folder is not intact: ", 0), 0u) << r.at("status");
+    EXPECT_NE(r.at("status").find("metrics.json: CRC-32 "), std::string::npos) << r.at("status");
+    EXPECT_EQ(r.count("peak_force"), 0u);  // no metrics were read: not even their columns
+  }
+  ::unsetenv("FAKE_RUN_CORRUPT");
+  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  EXPECT_EQ(CountLines(log_, "start"), 4);
+  ExpectEveryPointExactlyOnce(out(), {5, 10});
 }
 
 }  // namespace
