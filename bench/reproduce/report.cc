@@ -13,6 +13,7 @@
 #include "refshape/sim/io/csv.h"
 #include "refshape/sim/io/input_error.h"
 #include "refshape/sim/io/yaml_reader.h"
+#include "refshape/sim/run_writer.h"
 
 namespace refshape::bench {
 namespace fs = std::filesystem;
@@ -318,6 +319,7 @@ ReportData WriteFigureData(const ReportInputs& in) {
       // The force profile: true and measured force from 0.1 s before to 1 s after the touch.
       const std::string run = t.Text(row, "run");
       const double tc = t.Number(row, "t_contact");
+      sim::CheckRunFolder(dir / run);  // its timeseries only if the folder is intact
       const sim::CsvTable ts = sim::ReadCsvColumns(
           dir / run / "timeseries.csv", {"t", "ft_x", "ft_y", "ft_z", "f_x", "f_y", "f_z"});
       Writer w;
