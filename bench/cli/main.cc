@@ -95,7 +95,11 @@ int main(int argc, char** argv) {
     std::cerr << "refshape: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
+    // Also a full disk: "<path>: write failed: ... (disk full?)", with nothing left half-written.
     std::cerr << "refshape: failed: " << e.what() << "\n";
+    return kExitRunFailed;
+  } catch (...) {
+    std::cerr << "refshape: failed: unknown error\n";
     return kExitRunFailed;
   }
 }

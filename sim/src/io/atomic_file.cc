@@ -15,7 +15,10 @@ AtomicFile::AtomicFile(std::filesystem::path path)
       tmp_(path_.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()))) {
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
   if (!out_) {
-    const std::string reason = std::strerror(errno);
+    const int err = errno;
+    const std::string reason = std::strerror(err);
+    if (err == ENOSPC || err == EDQUOT)  // not the user's path: the disk is full
+      throw std::runtime_error(path_.string() + ": write failed: " + reason + " (disk full?)");
     throw InputError({path_.string(), 0}, "cannot be written (" + reason +
                                               "); allowed: a path in an existing, writable folder");
   }
