@@ -32,7 +32,7 @@ refshape_add_test(sim_io_tests
   LIBS refshape::sim)
 
 refshape_add_test(cli_tests
-  SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc cli/run_cli_test.cc
+  SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc cli/run_cli_test.cc cli/fault_cli_test.cc
   LIBS refshape::sim)
 add_dependencies(cli_tests refshape)
 

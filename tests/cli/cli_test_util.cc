@@ -1,10 +1,16 @@
 #include "cli_test_util.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -40,6 +46,71 @@ CliResult RunRefshape(const std::vector<std::string>& args) {
   fs::remove(base.string() + ".out");
   fs::remove(base.string() + ".err");
   return r;
+}
+
+CliResult RunRefshapeWithFileSizeLimit(const std::vector<std::string>& args,
+                                       std::uintmax_t max_file_bytes) {
+  static int counter = 0;
+  const std::string base = (fs::temp_directory_path() / ("refshape_cli_lim_" + std::to_string(::getpid()) +
+                                                         "_" + std::to_string(counter++)))
+                               .string();
+  std::vector<std::string> words = {REFSHAPE_BINARY};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  const int out = ::open((base + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err = ::open((base + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  CliResult r;
+  if (out < 0 || err < 0 || in < 0) {
+    r.err = "RunRefshapeWithFileSizeLimit: cannot open its capture files";
+    return r;
+  }
+  const pid_t pid = ::fork();
+  if (pid == 0) {  // only async-signal-safe calls from here on
+    ::dup2(in, 0);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    ::signal(SIGXFSZ, SIG_IGN);  // stays ignored across exec: write() fails with EFBIG instead
+    const struct rlimit limit = {static_cast<rlim_t>(max_file_bytes), static_cast<rlim_t>(max_file_bytes)};
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(in);
+  ::close(out);
+  ::close(err);
+  int status = 0;
+  while (pid > 0 && ::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  r.exit_code = pid < 0 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = Slurp(base + ".out");
+  r.err = Slurp(base + ".err");
+  fs::remove(base + ".out");
+  fs::remove(base + ".err");
+  return r;
+}
+
+TmpfsMount::TmpfsMount(const fs::path& dir, const std::string& options, bool read_only) : dir_(dir) {
+  fs::create_directories(dir_);
+  if (::geteuid() != 0) {
+    why_ = "not root";
+    return;
+  }
+  if (::mount("tmpfs", dir_.c_str(), "tmpfs", read_only ? MS_RDONLY : 0, options.c_str()) != 0) {
+    why_ = std::string("mount -t tmpfs failed: ") + std::strerror(errno);
+    return;
+  }
+  mounted_ = true;
+}
+
+bool TmpfsMount::Remount(const std::string& options) {
+  return mounted_ && ::mount("tmpfs", dir_.c_str(), "tmpfs", MS_REMOUNT, options.c_str()) == 0;
+}
+
+TmpfsMount::~TmpfsMount() {
+  if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
 }
 
 ScratchDir::ScratchDir(const std::string& name)

@@ -1,6 +1,7 @@
 // Runs the refshape binary as a user would and captures its exit code, stdout and stderr.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -15,6 +16,32 @@ struct CliResult {
 
 // Runs REFSHAPE_BINARY with `args` (each passed as one argument, shell-quoted).
 CliResult RunRefshape(const std::vector<std::string>& args);
+
+// Runs REFSHAPE_BINARY with `args` (fork + exec, no shell) under a file size limit: RLIMIT_FSIZE
+// = `max_file_bytes` and SIGXFSZ ignored in the child, so that a write past the limit fails with
+// EFBIG ("File too large") as writes fail on a full disk, instead of killing the process.
+CliResult RunRefshapeWithFileSizeLimit(const std::vector<std::string>& args,
+                                       std::uintmax_t max_file_bytes);
+
+// A tmpfs mounted on `dir` (created) for the life of the object, e.g. {"size=256k"} for a small
+// disk that fills up, or read_only for a folder nobody (not even root) can write. Mounting needs
+// root and permission (CAP_SYS_ADMIN); if it fails, mounted() is false and why() says why.
+class TmpfsMount {
+ public:
+  TmpfsMount(const std::filesystem::path& dir, const std::string& options, bool read_only = false);
+  ~TmpfsMount();
+  TmpfsMount(const TmpfsMount&) = delete;
+  TmpfsMount& operator=(const TmpfsMount&) = delete;
+  bool mounted() const { return mounted_; }
+  // mount -o remount,OPTIONS (e.g. a larger size: the disk has space again); false if it failed.
+  bool Remount(const std::string& options);
+  const std::string& why() const { return why_; }
+
+ private:
+  std::filesystem::path dir_;
+  bool mounted_ = false;
+  std::string why_;
+};
 
 // A fresh, empty scratch folder for one test; removed by the destructor.
 class ScratchDir {

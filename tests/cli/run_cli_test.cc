@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli_test_util.h"
+#include "refshape/sim/run_writer.h"
 
 namespace refshape::testing {
 namespace {
@@ -56,6 +57,11 @@ TEST(RunCli, ADivergingRunExitsOneWithTheReasonAndKeepsItsRecord) {
   EXPECT_NE(metrics.find("exceeds 5x its limit"), std::string::npos) << metrics;
   EXPECT_TRUE(fs::exists(d / "div" / "timeseries.csv"));
   EXPECT_GT(d.Read("div/timeseries.csv").size(), 1000u);
+  // The reason on stderr, in full, and a complete folder (every file as its manifest says).
+  const std::size_t at = metrics.find("diverged: ");
+  const std::string status = metrics.substr(at, metrics.find('"', at) - at);
+  EXPECT_NE(r.err.find("shaper, " + status + ": peak force"), std::string::npos) << r.err;
+  EXPECT_EQ(sim::VerifyRunFolder(d / "div"), "");
 }
 
 TEST(RunCli, BadInputExitsTwoWithOneLineAndNoFolder) {
