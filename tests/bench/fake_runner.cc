@@ -28,6 +28,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <utility>
@@ -61,7 +62,9 @@ void Write(const fs::path& file, const std::string& text) {
 // manifest.json's "files" entry of one file: {"bytes": N, "crc32": "8 hex digits"}.
 std::string Entry(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string bytes = ss.str();
   const uLong crc = ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
                             static_cast<uInt>(bytes.size()));
   char buf[96];

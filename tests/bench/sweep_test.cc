@@ -109,7 +109,7 @@ class FakeEnv {
 };
 
 std::string RunName(std::size_t i) {
-  char name[16];
+  char name[24];
   std::snprintf(name, sizeof name, "%04zu", i);
   return name;
 }
