@@ -328,6 +328,10 @@ std::string VerifyRunFolder(const fs::path& dir, const std::vector<std::string>&
   const fs::path manifest = dir / "manifest.json";
   const std::string m = manifest.string();
   if (!fs::exists(manifest, ec)) return m + ": does not exist (not a complete run folder)";
+  // A manifest is about 1 kB: a huge one is not read into memory.
+  constexpr std::uintmax_t kMaxManifestBytes = 1u << 20;
+  if (const std::uintmax_t size = fs::file_size(manifest, ec); !ec && size > kMaxManifestBytes)
+    return m + ": is not valid (" + std::to_string(size) + " bytes; a manifest has about 1 kB)";
   YAML::Node root;
   try {
     root = YAML::LoadFile(m);  // JSON is YAML (flow style)

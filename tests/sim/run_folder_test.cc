@@ -157,6 +157,9 @@ TEST_F(RunFolderTest, ABrokenOrOldOrMissingManifestIsNotTrusted) {
   Spit(run_ / "manifest.json", "{\"files\": {}}");
   EXPECT_NE(Reason("manifest.json").find("does not list timeseries.csv"), std::string::npos);
   EXPECT_EQ(VerifyRunFolder(run_, {}), "");  // nothing required, nothing listed: nothing to check
+  Spit(run_ / "manifest.json", std::string(2u << 20, ' '));  // not read into memory
+  EXPECT_NE(Reason("manifest.json").find("is not valid (2097152 bytes; a manifest has about 1 kB)"),
+            std::string::npos);
   fs::remove(run_ / "manifest.json");
   EXPECT_NE(Reason("manifest.json").find("does not exist (not a complete run folder)"),
             std::string::npos);
