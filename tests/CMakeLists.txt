@@ -32,9 +32,11 @@ refshape_add_test(sim_io_tests
   LIBS refshape::sim)
 
 refshape_add_test(cli_tests
-  SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc cli/run_cli_test.cc cli/fault_cli_test.cc
+  SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc cli/run_cli_test.cc
   LIBS refshape::sim)
 add_dependencies(cli_tests refshape)
+# Fault tests: divergence, unwritable output, a full disk, damaged earlier output.
+target_sources(cli_tests PRIVATE cli/fault_cli_test.cc)
 
 # The replay against an independent Python implementation of the law, on random logs it invents.
 find_program(REFSHAPE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
