@@ -108,9 +108,10 @@ bool ParseCrc(const YAML::Node& n, std::uint32_t* out) {
   return true;
 }
 
-// A plain file name inside the run folder (no path, no control characters).
+// A plain file name inside the run folder (no path, no control characters, at most NAME_MAX).
 bool PlainFileName(const std::string& name) {
-  if (name.empty() || name == "." || name == ".." || name == "manifest.json") return false;
+  if (name.empty() || name.size() > 255 || name == "." || name == ".." || name == "manifest.json")
+    return false;
   return std::none_of(name.begin(), name.end(), [](char c) {
     return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20;
   });
@@ -350,7 +351,8 @@ std::string VerifyRunFolder(const fs::path& dir, const std::vector<std::string>&
   for (auto it = files.begin(); it != files.end(); ++it) {
     const std::string name = it->first.IsScalar() ? it->first.Scalar() : std::string();
     if (!PlainFileName(name))
-      return m + ": is not valid (lists '" + name + "', not a file name of the folder)";
+      return m + ": is not valid (lists '" + (name.size() > 80 ? name.substr(0, 80) + "..." : name) +
+             "', not a file name of the folder)";
     std::uintmax_t bytes = 0;
     std::uint32_t crc = 0;
     if (!it->second.IsMap() || !ParseBytes(it->second["bytes"], &bytes) ||

@@ -154,6 +154,9 @@ TEST_F(RunFolderTest, ABrokenOrOldOrMissingManifestIsNotTrusted) {
   EXPECT_NE(Reason("manifest.json", {}).find("the entry of metrics.json needs"), std::string::npos);
   Spit(run_ / "manifest.json", "{\"files\": {\"../x\": {\"bytes\": 1, \"crc32\": \"00000000\"}}}");
   EXPECT_NE(Reason("manifest.json", {}).find("lists '../x'"), std::string::npos);
+  Spit(run_ / "manifest.json",
+       "{\"files\": {\"" + std::string(300, 'a') + "\": {\"bytes\": 1, \"crc32\": \"00000000\"}}}");
+  EXPECT_NE(Reason("manifest.json", {}).find("lists '" + std::string(80, 'a') + "...'"), std::string::npos);
   Spit(run_ / "manifest.json", "{\"files\": {}}");
   EXPECT_NE(Reason("manifest.json").find("does not list timeseries.csv"), std::string::npos);
   EXPECT_EQ(VerifyRunFolder(run_, {}), "");  // nothing required, nothing listed: nothing to check
