@@ -28,13 +28,15 @@ refshape_add_test(strategy_alloc_tests
 
 refshape_add_test(sim_io_tests
   SOURCES sim/yaml_reader_test.cc sim/csv_test.cc sim/replay_test.cc sim/scenario_test.cc
-          sim/sensor_model_test.cc sim/metrics_test.cc
+          sim/sensor_model_test.cc sim/metrics_test.cc sim/run_folder_test.cc
   LIBS refshape::sim)
 
 refshape_add_test(cli_tests
   SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc cli/run_cli_test.cc cli/limits_cli_test.cc
   LIBS refshape::sim)
 add_dependencies(cli_tests refshape)
+# Fault tests: divergence, unwritable output, a full disk, damaged earlier output.
+target_sources(cli_tests PRIVATE cli/fault_cli_test.cc)
 
 # The replay against an independent Python implementation of the law, on random logs it invents.
 find_program(REFSHAPE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -70,7 +72,7 @@ refshape_add_test(sim_validation_tests
 # The sweep engine, against a fake `refshape run` (tests/bench/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.
 add_executable(sweep_fake_runner bench/fake_runner.cc)
-target_link_libraries(sweep_fake_runner PRIVATE yaml-cpp refshape::warnings)
+target_link_libraries(sweep_fake_runner PRIVATE yaml-cpp ZLIB::ZLIB refshape::warnings)
 set_target_properties(sweep_fake_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_executable(sweep_driver bench/sweep_driver.cc)
 target_link_libraries(sweep_driver PRIVATE refshape::bench refshape::warnings)
