@@ -36,8 +36,15 @@ CliResult RunRefshape(const std::vector<std::string>& args) {
   const fs::path base = fs::temp_directory_path() /
                         ("refshape_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::string cmd = Quote(REFSHAPE_BINARY);
-  for (const std::string& a : args) cmd += " " + Quote(a);
-  cmd += " >" + Quote(base.string() + ".out") + " 2>" + Quote(base.string() + ".err") + " </dev/null";
+  for (const std::string& a : args) {
+    cmd += ' ';
+    cmd += Quote(a);
+  }
+  cmd += " >";  // (separate appends: GCC 12's -Wrestrict misfires on a chain of "..." + string)
+  cmd += Quote(base.string() + ".out");
+  cmd += " 2>";
+  cmd += Quote(base.string() + ".err");
+  cmd += " </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

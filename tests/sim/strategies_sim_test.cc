@@ -82,9 +82,11 @@ TEST(StrategiesOnTheRobot, FloatAndReflexActThroughTheControllerMode) {
       if (std::string(strategy) == "reflex")
         expected += 2.0 * model.PointJacobian(q, link, p.controlled_offset).transpose() * r.record.ticks[k].f_meas;
       // tau is clamped to the effort limits; compare where it is not.
-      for (Eigen::Index j = 0; j < q.size(); ++j)
-        if (std::abs(expected[j]) < 0.99 * model.effort_limits()[j])
+      for (Eigen::Index j = 0; j < q.size(); ++j) {
+        if (std::abs(expected[j]) < 0.99 * model.effort_limits()[j]) {
           ASSERT_NEAR(tau[j], expected[j], 1e-6) << strategy << " tick " << k << " joint " << j;
+        }
+      }
     }
     if (std::string(strategy) == "reflex") {
       EXPECT_GT(r.metrics.retraction_max, 0.0);        // pushed away along the contact normal
