@@ -11,6 +11,9 @@ add_library(refshape_render
   src/video_writer.cc
   src/run_renderer.cc)
 add_library(refshape::render ALIAS refshape_render)
+# renderer.cc's Impl holds types of its own anonymous namespace: compiled on its own in unity builds
+# (GCC's -Wsubobject-linkage when it is not the main file).
+set_source_files_properties(src/renderer.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(refshape_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(refshape_render
   PUBLIC refshape::sim Eigen3::Eigen

@@ -12,7 +12,7 @@
 namespace refshape::sim {
 namespace {
 
-std::string Range(const char* name, double v, const char* allowed) {
+std::string OutOfRange(const char* name, double v, const char* allowed) {
   return std::string(name) + " = " + shaper::ShortNumberText(v) + " is out of range: must be " + allowed;
 }
 
@@ -30,21 +30,21 @@ std::string ValidateDifferentialIkConfig(const DifferentialIkConfig& c, const Ro
            std::to_string(n) + " joints (or leave it empty for zeros)";
   }
   if (!c.q_home.allFinite()) return "q_home is not finite";
-  if (!std::isfinite(c.dt) || c.dt <= 0.0) return Range("dt", c.dt, "a finite number > 0 (s)");
+  if (!std::isfinite(c.dt) || c.dt <= 0.0) return OutOfRange("dt", c.dt, "a finite number > 0 (s)");
   if (!std::isfinite(c.k_ik) || c.k_ik <= 0.0 || c.k_ik * c.dt > 1.0 + 1e-12) {
-    return Range("k_ik", c.k_ik, "> 0 with k_ik*dt <= 1 (1/s)");
+    return OutOfRange("k_ik", c.k_ik, "> 0 with k_ik*dt <= 1 (1/s)");
   }
   if (!std::isfinite(c.k_null) || c.k_null < 0.0 || c.k_null * c.dt > 1.0 + 1e-12) {
-    return Range("k_null", c.k_null, ">= 0 with k_null*dt <= 1 (1/s)");
+    return OutOfRange("k_null", c.k_null, ">= 0 with k_null*dt <= 1 (1/s)");
   }
   if (!std::isfinite(c.epsilon) || c.epsilon <= 0.0) {
-    return Range("epsilon", c.epsilon, "a finite number > 0 (m)");
+    return OutOfRange("epsilon", c.epsilon, "a finite number > 0 (m)");
   }
   if (!std::isfinite(c.lambda_max) || c.lambda_max <= 0.0) {
-    return Range("lambda_max", c.lambda_max, "a finite number > 0 (m)");
+    return OutOfRange("lambda_max", c.lambda_max, "a finite number > 0 (m)");
   }
   if (!std::isfinite(c.velocity_scale) || c.velocity_scale <= 0.0 || c.velocity_scale > 1.0) {
-    return Range("velocity_scale", c.velocity_scale, "in (0, 1]");
+    return OutOfRange("velocity_scale", c.velocity_scale, "in (0, 1]");
   }
   return {};
 }

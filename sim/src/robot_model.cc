@@ -21,7 +21,7 @@
 namespace refshape::sim {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNoLimit = std::numeric_limits<double>::infinity();
 
 KDL::Frame ToKdl(const Eigen::Isometry3d& X) {
   const Eigen::Matrix3d R = X.linear();
@@ -311,10 +311,10 @@ RobotModel::RobotModel(const RobotDescription& description, const RobotModelOpti
   for (int k = 0; k < n; ++k) {
     const Joint& j = description.joints[m.dof_joints[k]];
     const bool limited = j.type != JointType::kContinuous;
-    m.lower(k) = limited ? j.lower : -kInf;
-    m.upper(k) = limited ? j.upper : kInf;
-    m.velocity(k) = j.velocity_limit > 0.0 ? j.velocity_limit : kInf;
-    m.effort(k) = j.effort_limit > 0.0 ? j.effort_limit : kInf;
+    m.lower(k) = limited ? j.lower : -kNoLimit;
+    m.upper(k) = limited ? j.upper : kNoLimit;
+    m.velocity(k) = j.velocity_limit > 0.0 ? j.velocity_limit : kNoLimit;
+    m.effort(k) = j.effort_limit > 0.0 ? j.effort_limit : kNoLimit;
   }
 
   m.fk = std::make_unique<KDL::TreeFkSolverPos_recursive>(m.tree);

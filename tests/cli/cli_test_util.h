@@ -8,6 +8,12 @@
 
 namespace refshape::testing {
 
+// The shipped files the CLI tests run (REFSHAPE_SOURCE_DIR is defined for every test program).
+inline const std::string kWood = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/wood_contact.yaml";
+inline const std::string kHuman = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/human_contact.yaml";
+inline const std::string kParamsFile = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/replay/params.yaml";
+inline const std::string kForceLog = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/replay/force_log.csv";
+
 struct CliResult {
   int exit_code = -1;
   std::string out;

@@ -21,10 +21,6 @@ namespace refshape::testing {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string kWood = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/wood_contact.yaml";
-const std::string kHuman = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/human_contact.yaml";
-const std::string kParams = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/replay/params.yaml";
-const std::string kForceLog = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/replay/force_log.csv";
 
 // stderr is exactly one line (ending in '\n') and contains `must`.
 void ExpectOneLine(const CliResult& r, const std::string& must) {
@@ -122,7 +118,7 @@ TEST(OutputFaults, AFileInTheWayOfTheOutputIsExitTwoNamingItAndNothingIsWritten)
   EXPECT_EQ(sweep.exit_code, 2);
   ExpectOneLine(sweep, in_way + "/sweep: cannot be created");
 
-  const CliResult shape = RunRefshape({"shape", "--params", kParams, "--input", kForceLog, "--output",
+  const CliResult shape = RunRefshape({"shape", "--params", kParamsFile, "--input", kForceLog, "--output",
                                        in_way + "/out.csv"});
   EXPECT_EQ(shape.exit_code, 2);
   ExpectOneLine(shape, in_way + "/out.csv: cannot be written (Not a directory)");
@@ -158,7 +154,7 @@ TEST(OutputFaults, AReadOnlyFolderIsExitTwoNamingThePathAndNothingIsWritten) {
   EXPECT_EQ(sweep_here.exit_code, 2);
   ExpectOneLine(sweep_here, ro.string() + ": cannot be written (" + reason + ")");
 
-  const CliResult shape = RunRefshape({"shape", "--params", kParams, "--input", kForceLog, "--output",
+  const CliResult shape = RunRefshape({"shape", "--params", kParamsFile, "--input", kForceLog, "--output",
                                        (ro / "out.csv").string()});
   EXPECT_EQ(shape.exit_code, 2);
   ExpectOneLine(shape, (ro / "out.csv").string() + ": cannot be written (" + reason + ")");
@@ -206,11 +202,11 @@ TEST(DiskFullFaults, ShapeWithAFileSizeLimitFailsWithOneLineAndLeavesNothing) {
   fs::create_directories(d / "o");
   const std::string out = (d / "o" / "shaped.csv").string();
   const CliResult r = RunRefshapeWithFileSizeLimit(
-      {"shape", "--params", kParams, "--input", kForceLog, "--output", out}, 16 * 1024);
+      {"shape", "--params", kParamsFile, "--input", kForceLog, "--output", out}, 16 * 1024);
   EXPECT_EQ(r.exit_code, 1) << r.err;
   ExpectOneLine(r, "refshape: failed: " + out + ": write failed (disk full or I/O error)");
   EXPECT_EQ(Names(d / "o"), std::vector<std::string>{});  // no shaped.csv, no shaped.csv.tmp-PID
-  const CliResult ok = RunRefshape({"shape", "--params", kParams, "--input", kForceLog, "--output", out});
+  const CliResult ok = RunRefshape({"shape", "--params", kParamsFile, "--input", kForceLog, "--output", out});
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_GT(fs::file_size(out), 16u * 1024u);
 }
@@ -234,7 +230,7 @@ TEST(DiskFullFaults, ARealFullDiskFailsWithOneLineAndLeavesNothing) {
   const std::string text = log.str();
   d.Write("long.csv", text);
   const std::string out = (d / "disk" / "shaped.csv").string();
-  const CliResult shape = RunRefshape({"shape", "--params", kParams, "--input", (d / "long.csv").string(),
+  const CliResult shape = RunRefshape({"shape", "--params", kParamsFile, "--input", (d / "long.csv").string(),
                                        "--output", out});
   EXPECT_EQ(shape.exit_code, 1) << shape.err;
   ExpectOneLine(shape, "refshape: failed: " + out + ": write failed (disk full or I/O error)");

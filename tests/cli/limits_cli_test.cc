@@ -13,7 +13,6 @@ namespace refshape::testing {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string kWood = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/wood_contact.yaml";
 const std::string kProfile =
     std::string(REFSHAPE_SOURCE_DIR) + "/robots/lwr4plus_shadow_lite/profile.yaml";
 

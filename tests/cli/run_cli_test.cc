@@ -11,7 +11,6 @@ namespace refshape::testing {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string kWood = std::string(REFSHAPE_SOURCE_DIR) + "/scenarios/wood_contact.yaml";
 
 TEST(RunCli, WritesTheRunFolderAndRepeatsExactlyFromTheResolvedScenario) {
   ScratchDir d("run_cli_ok");

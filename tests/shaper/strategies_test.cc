@@ -24,7 +24,7 @@
 namespace refshape::shaper {
 namespace {
 
-constexpr double kDt = 1e-3;
+constexpr double kTick = 1e-3;
 constexpr double kFth = 0.5;
 const std::vector<StrategyType> kAllTypes = {StrategyType::kShaper,    StrategyType::kNone,
                                              StrategyType::kStop,      StrategyType::kAdmittance,
@@ -136,9 +136,9 @@ TEST(StrategyFactory, ShaperUsesTheCommonThresholdNotItsOwn) {
   auto s = MakeReferenceStrategy(p);
   s->Step(0.0, Ramp(0.0), Vec3(0.0, 0.9, 0.0));
   EXPECT_FALSE(s->detected());  // 0.9 N < fth = 1 N although > shaper.fth
-  s->Step(kDt, Ramp(kDt), Vec3(0.0, 1.0, 0.0));
+  s->Step(kTick, Ramp(kTick), Vec3(0.0, 1.0, 0.0));
   EXPECT_TRUE(s->detected());
-  EXPECT_EQ(s->t_detect(), kDt);
+  EXPECT_EQ(s->t_detect(), kTick);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -188,14 +188,14 @@ TEST(AllStrategies, DetectAtTheSameSampleForTheSameForceLog) {
     for (StrategyType type : kAllTypes) {
       auto s = Make(type, fth);
       for (int i = 0; i < 2000; ++i) {
-        const Vec3 sn = Ramp(i * kDt);
-        const Vec3 sd = s->Step(i * kDt, sn, forces[i]);
+        const Vec3 sn = Ramp(i * kTick);
+        const Vec3 sd = s->Step(i * kTick, sn, forces[i]);
         if (i <= expected) {
           ASSERT_EQ(sd, sn) << s->name() << " sample " << i;  // incl. sd(tc) = sn(tc)
         }
         ASSERT_EQ(s->detected(), i >= expected) << s->name() << " sample " << i;
       }
-      EXPECT_EQ(s->t_detect(), expected * kDt) << s->name() << " trial " << trial;
+      EXPECT_EQ(s->t_detect(), expected * kTick) << s->name() << " trial " << trial;
     }
   }
 }
@@ -204,20 +204,20 @@ TEST(AllStrategies, ResetReArmsDetectionAndClearsTheReaction) {
   for (StrategyType type : kAllTypes) {
     auto s = Make(type);
     int i = 0;
-    for (; i < 300; ++i) s->Step(i * kDt, Ramp(i * kDt), i >= 100 ? Vec3(0, 2.0, 0) : Vec3::Zero());
+    for (; i < 300; ++i) s->Step(i * kTick, Ramp(i * kTick), i >= 100 ? Vec3(0, 2.0, 0) : Vec3::Zero());
     ASSERT_TRUE(s->detected());
-    ASSERT_EQ(s->t_detect(), 100 * kDt);
+    ASSERT_EQ(s->t_detect(), 100 * kTick);
     s->Reset();
     EXPECT_FALSE(s->detected()) << s->name();
     EXPECT_TRUE(std::isnan(s->t_detect())) << s->name();
     for (; i < 500; ++i) {
-      const Vec3 sn = Ramp(i * kDt);
-      ASSERT_EQ(s->Step(i * kDt, sn, Vec3(0.1, 0.0, 0.0)), sn) << s->name() << " sample " << i;
+      const Vec3 sn = Ramp(i * kTick);
+      ASSERT_EQ(s->Step(i * kTick, sn, Vec3(0.1, 0.0, 0.0)), sn) << s->name() << " sample " << i;
     }
     EXPECT_FALSE(s->detected());
-    s->Step(i * kDt, Ramp(i * kDt), Vec3(-1.0, 0.0, 0.0));
+    s->Step(i * kTick, Ramp(i * kTick), Vec3(-1.0, 0.0, 0.0));
     EXPECT_TRUE(s->detected());
-    EXPECT_EQ(s->t_detect(), 500 * kDt) << s->name();
+    EXPECT_EQ(s->t_detect(), 500 * kTick) << s->name();
   }
 }
 
@@ -231,10 +231,10 @@ TEST(NoneStrategy, TracksTheNominalBitwiseAndStillReportsDetection) {
   for (int i = 0; i < 3000; ++i) {
     const Vec3 sn(pos(rng), pos(rng), pos(rng));
     const Vec3 force = i < 700 ? Vec3::Zero() : Vec3(f(rng), f(rng), f(rng));
-    ASSERT_EQ(s.Step(i * kDt, sn, force), sn);
+    ASSERT_EQ(s.Step(i * kTick, sn, force), sn);
   }
   EXPECT_TRUE(s.detected());
-  EXPECT_EQ(s.t_detect(), 700 * kDt);
+  EXPECT_EQ(s.t_detect(), 700 * kTick);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -245,21 +245,21 @@ TEST(StopStrategy, HoldsExactlyTheReferenceAtDetectionForever) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> f(-5.0, 5.0);
   const int ic = 250;
-  const Vec3 held = Ramp(ic * kDt);
+  const Vec3 held = Ramp(ic * kTick);
   for (int i = 0; i < 4000; ++i) {
     // Contact for 100 samples, then random forces, then none; sn keeps moving throughout.
     Vec3 force = Vec3::Zero();
     if (i >= ic && i < ic + 100) force = Vec3(0.0, 1.5, 0.0);
     if (i >= ic + 100 && i < 2000) force = Vec3(f(rng), f(rng), f(rng));
-    const Vec3 sn = Ramp(i * kDt, Vec3(0.05, -0.1, 0.02));
-    const Vec3 sd = s.Step(i * kDt, sn, force);
+    const Vec3 sn = Ramp(i * kTick, Vec3(0.05, -0.1, 0.02));
+    const Vec3 sd = s.Step(i * kTick, sn, force);
     if (i < ic) {
       ASSERT_EQ(sd, sn);
     } else {
-      ASSERT_EQ(sd, Ramp(ic * kDt, Vec3(0.05, -0.1, 0.02))) << "sample " << i;
+      ASSERT_EQ(sd, Ramp(ic * kTick, Vec3(0.05, -0.1, 0.02))) << "sample " << i;
     }
   }
-  EXPECT_NE(held, Ramp(3999 * kDt));  // the nominal did move away from the held point
+  EXPECT_NE(held, Ramp(3999 * kTick));  // the nominal did move away from the held point
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -267,8 +267,8 @@ TEST(StopStrategy, HoldsExactlyTheReferenceAtDetectionForever) {
 
 // Velocity change at sample ic from finite differences of a recorded sd.
 double VelocityJump(const std::vector<Vec3>& sd, int ic) {
-  const Vec3 v_before = (sd[ic] - sd[ic - 1]) / kDt;
-  const Vec3 v_after = (sd[ic + 1] - sd[ic]) / kDt;
+  const Vec3 v_before = (sd[ic] - sd[ic - 1]) / kTick;
+  const Vec3 v_after = (sd[ic + 1] - sd[ic]) / kTick;
   return (v_after - v_before).norm();
 }
 
@@ -280,18 +280,18 @@ TEST(AdmittanceStrategy, ReferenceVelocityJumpsAtDetectionUnlikeTheShaper) {
   ShaperStrategy shaper(ShaperParams{});
   std::vector<Vec3> sd_a, sd_s;
   for (int i = 0; i < 800; ++i) {
-    const Vec3 sn = Ramp(i * kDt, v_nominal);
+    const Vec3 sn = Ramp(i * kTick, v_nominal);
     const Vec3 f = i >= ic ? force : Vec3::Zero();
-    sd_a.push_back(admittance.Step(i * kDt, sn, f));
-    sd_s.push_back(shaper.Step(i * kDt, sn, f));
+    sd_a.push_back(admittance.Step(i * kTick, sn, f));
+    sd_s.push_back(shaper.Step(i * kTick, sn, f));
   }
-  ASSERT_EQ(admittance.t_detect(), ic * kDt);
-  ASSERT_EQ(shaper.t_detect(), ic * kDt);
+  ASSERT_EQ(admittance.t_detect(), ic * kTick);
+  ASSERT_EQ(shaper.t_detect(), ic * kTick);
   // From -0.1 m/s to +F/k_a = +0.04 m/s in one sample: |sn'| + |F|/k_a = 0.14 m/s.
   const double expected = v_nominal.norm() + force.norm() / 50.0;
   EXPECT_NEAR(VelocityJump(sd_a, ic), expected, 1e-9);
   // After the jump it moves at exactly F/k_a.
-  EXPECT_NEAR((sd_a[700] - sd_a[600]).y() / (100 * kDt), 0.04, 1e-9);
+  EXPECT_NEAR((sd_a[700] - sd_a[600]).y() / (100 * kTick), 0.04, 1e-9);
   // The shaper's change at tc is O(dt) (If'(0) = 0): 1.2e-3 m/s here, two orders below.
   EXPECT_LT(VelocityJump(sd_s, ic), 0.01 * expected);
 }
@@ -300,18 +300,18 @@ TEST(AdmittanceStrategy, StopsWhenTheForceDropsBelowThreshold) {
   AdmittanceStrategy s(kFth, AdmittanceParams{.k_a = Vec3(50.0, 25.0, 100.0)});
   Vec3 sd_at_release = Vec3::Zero();
   for (int i = 0; i < 2000; ++i) {
-    const Vec3 sn = Ramp(i * kDt);
+    const Vec3 sn = Ramp(i * kTick);
     Vec3 f = Vec3::Zero();
     if (i >= 100 && i < 600) f = Vec3(1.0, 2.0, -3.0);
     if (i >= 600) f = Vec3(0.49, -0.3, 0.1);  // below fth on every axis: Df = 0
-    const Vec3 sd = s.Step(i * kDt, sn, f);
+    const Vec3 sd = s.Step(i * kTick, sn, f);
     if (i == 599) sd_at_release = sd;
     if (i >= 600) {
       ASSERT_EQ(sd, sd_at_release) << "sample " << i;  // frozen exactly
     }
   }
   // It yielded 499 samples at F/k_a per axis, from sn(tc).
-  const Vec3 expected = Ramp(100 * kDt) + 0.499 * Vec3(1.0 / 50, 2.0 / 25, -3.0 / 100);
+  const Vec3 expected = Ramp(100 * kTick) + 0.499 * Vec3(1.0 / 50, 2.0 / 25, -3.0 / 100);
   EXPECT_LT((sd_at_release - expected).cwiseAbs().maxCoeff(), 1e-12);
 }
 
@@ -322,10 +322,10 @@ TEST(AdmittanceStrategy, EqualsTheShapersCompliantReferenceBitwise) {
   AdmittanceStrategy admittance(kFth, AdmittanceParams{});
   ReferenceShaper shaper(ShaperParams{});
   for (int i = 0; i < 5000; ++i) {
-    const Vec3 sn = Ramp(i * kDt, Vec3(0.02, -0.1, 0.03));
+    const Vec3 sn = Ramp(i * kTick, Vec3(0.02, -0.1, 0.03));
     const Vec3 force = i < 300 ? Vec3::Zero() : Vec3(f(rng), f(rng), f(rng));
-    const Vec3 sd = admittance.Step(i * kDt, sn, force);
-    shaper.Step(i * kDt, sn, force);
+    const Vec3 sd = admittance.Step(i * kTick, sn, force);
+    shaper.Step(i * kTick, sn, force);
     ASSERT_EQ(sd, shaper.state().x) << "sample " << i;
   }
 }
@@ -343,7 +343,7 @@ TEST(ImpedanceStrategy, StaticDeflectionIsForceOverStiffness) {
   const Vec3 sn = Ramp(0.0);
   double max_overshoot = 0.0;
   for (int i = 0; i < 10000; ++i) {
-    s.Step(i * kDt, sn, force);
+    s.Step(i * kTick, sn, force);
     for (int a = 0; a < 3; ++a)
       max_overshoot = std::max(max_overshoot, s.state().e[a] / (force[a] / p.k[a]) - 1.0);
   }
@@ -365,9 +365,9 @@ TEST(ImpedanceStrategy, ReturnsToTheMovingNominalWhenTheForceVanishes) {
   const int ic = 100, i_release = 2600;  // 2.5 s = 10 tau of pushing: e ~ F/K at release
   double peak = 0.0, e0 = 0.0, v0 = 0.0, max_model_error = 0.0;
   int i = 0;
-  for (; i < i_release + static_cast<int>(13 * tau / kDt); ++i) {
-    const Vec3 sn = Ramp(i * kDt, Vec3(0.01, -0.1, 0.0));
-    const Vec3 sd = s.Step(i * kDt, sn, i >= ic && i < i_release ? force : Vec3::Zero());
+  for (; i < i_release + static_cast<int>(13 * tau / kTick); ++i) {
+    const Vec3 sn = Ramp(i * kTick, Vec3(0.01, -0.1, 0.0));
+    const Vec3 sd = s.Step(i * kTick, sn, i >= ic && i < i_release ? force : Vec3::Zero());
     const double e_y = s.state().e.y();
     ASSERT_NEAR((sd - sn).y(), e_y, 1e-15);
     peak = std::max(peak, std::abs(e_y));
@@ -376,7 +376,7 @@ TEST(ImpedanceStrategy, ReturnsToTheMovingNominalWhenTheForceVanishes) {
       v0 = s.state().e_dot.y();
     }
     if (i >= i_release) {
-      const double ts = (i - i_release + 1) * kDt;
+      const double ts = (i - i_release + 1) * kTick;
       const double analytic = (e0 + (v0 + wn * e0) * ts) * std::exp(-wn * ts);
       max_model_error = std::max(max_model_error, std::abs(e_y - analytic));
     }
@@ -385,7 +385,7 @@ TEST(ImpedanceStrategy, ReturnsToTheMovingNominalWhenTheForceVanishes) {
   // Semi-implicit Euler vs the closed form: a first-order scheme, error ~ 0.3 dt wn of the peak
   // (1.25e-3 of it at 1 kHz).
   EXPECT_LT(max_model_error, 2e-3 * peak);
-  const Vec3 sn_end = Ramp((i - 1) * kDt, Vec3(0.01, -0.1, 0.0));
+  const Vec3 sn_end = Ramp((i - 1) * kTick, Vec3(0.01, -0.1, 0.0));
   EXPECT_LT((s.state().sd - sn_end).norm(), 1e-4 * peak);
   EXPECT_TRUE(s.detected());  // still latched: the return is the strategy's law, not a re-arm
 }
@@ -393,26 +393,26 @@ TEST(ImpedanceStrategy, ReturnsToTheMovingNominalWhenTheForceVanishes) {
 // The stability bound of the semi-implicit Euler step, (dt wn)^2 + 2 dt D/M < 4, is the real one: a
 // step just inside stays bounded, one just outside grows without bound.
 TEST(ImpedanceStrategy, SamplingBoundIsTheRealStabilityLimit) {
-  EXPECT_EQ(ValidateImpedanceSampling(ImpedanceParams{}, kDt), "");
+  EXPECT_EQ(ValidateImpedanceSampling(ImpedanceParams{}, kTick), "");
   auto params = [](double sum) {  // d/m = 10 1/s; k/m chosen so that the sum is `sum` at 1 kHz
     ImpedanceParams p;
     p.m = Vec3::Constant(1.0);
     p.d = Vec3::Constant(10.0);
-    p.k = Vec3(100.0, (sum - 2.0 * kDt * 10.0) / (kDt * kDt), 100.0);
+    p.k = Vec3(100.0, (sum - 2.0 * kTick * 10.0) / (kTick * kTick), 100.0);
     return p;
   };
   auto peak_response = [](const ImpedanceParams& p) {
     ImpedanceStrategy s(kFth, p);
     double peak = 0.0;
     for (int i = 0; i < 3000; ++i) {
-      s.Step(i * kDt, Vec3::Zero(), Vec3(0.0, 1.0, 0.0));
+      s.Step(i * kTick, Vec3::Zero(), Vec3(0.0, 1.0, 0.0));
       peak = std::max(peak, std::abs(s.state().e.y()));
     }
     return peak * p.k.y();  // in units of the static deflection F/K
   };
-  EXPECT_EQ(ValidateImpedanceSampling(params(3.9), kDt), "");
+  EXPECT_EQ(ValidateImpedanceSampling(params(3.9), kTick), "");
   EXPECT_LT(peak_response(params(3.9)), 10.0);
-  const std::string message = ValidateImpedanceSampling(params(4.1), kDt);
+  const std::string message = ValidateImpedanceSampling(params(4.1), kTick);
   EXPECT_EQ(message.rfind("impedance m[1] = 1 kg, d[1] = 10 N*s/m, k[1] = ", 0), 0u) << message;
   EXPECT_NE(message.find("is unstable at dt = 0.001 s: needs (dt wn)^2 + 2 dt d/m = 4.1"),
             std::string::npos)
@@ -427,10 +427,10 @@ TEST(ImpedanceStrategy, ReferenceIsC1AtDetection) {
   const Vec3 force(0.0, 2.0, 0.0);
   std::vector<Vec3> sd;
   for (int i = 0; i < 600; ++i)
-    sd.push_back(s.Step(i * kDt, Ramp(i * kDt), i >= 300 ? force : Vec3::Zero()));
+    sd.push_back(s.Step(i * kTick, Ramp(i * kTick), i >= 300 ? force : Vec3::Zero()));
   // Only the acceleration jumps (by F/M): the velocity change over one sample is dt F/M = 3.2e-4
   // m/s, against 0.14 m/s for admittance on the same log.
-  EXPECT_NEAR(VelocityJump(sd, 300), kDt * 2.0 / 6.25, 1e-9);
+  EXPECT_NEAR(VelocityJump(sd, 300), kTick * 2.0 / 6.25, 1e-9);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -441,16 +441,16 @@ TEST(RetractStrategy, RetractsAlongTheForceAtDetectionThenFreezes) {
   RetractStrategy s(kFth, p);
   const Vec3 f_tc(0.3, 2.0, -0.4);  // x and z below fth: n still uses the raw F(tc)
   const Vec3 n = f_tc.normalized();
-  const int ic = 500, n_retract = static_cast<int>(p.duration / kDt);
-  const Vec3 start = Ramp(ic * kDt);
+  const int ic = 500, n_retract = static_cast<int>(p.duration / kTick);
+  const Vec3 start = Ramp(ic * kTick);
   std::vector<Vec3> sd;
   for (int i = 0; i < 2000; ++i) {
     Vec3 force = Vec3::Zero();
     if (i == ic) force = f_tc;
     if (i > ic) force = Vec3(-4.0, 0.0, 3.0);  // later forces change nothing
-    sd.push_back(s.Step(i * kDt, Ramp(i * kDt), force));
+    sd.push_back(s.Step(i * kTick, Ramp(i * kTick), force));
   }
-  ASSERT_EQ(s.t_detect(), ic * kDt);
+  ASSERT_EQ(s.t_detect(), ic * kTick);
   EXPECT_LT((s.state().direction - n).norm(), 1e-15);
   const Vec3 end = start + p.distance * n;
   for (int i = ic + n_retract + 2; i < 2000; ++i) ASSERT_EQ(sd[i], end) << "sample " << i;
@@ -463,21 +463,21 @@ TEST(RetractStrategy, RetractsAlongTheForceAtDetectionThenFreezes) {
   for (int i = ic; i < ic + n_retract + 5; ++i) {
     const Vec3 step = sd[i + 1] - sd[i];
     EXPECT_LT((step - step.dot(n) * n).norm(), 1e-14);  // a straight line along n
-    v.push_back(step.dot(n) / kDt);
+    v.push_back(step.dot(n) / kTick);
   }
   const double v_peak = 1.875 * p.distance / p.duration;
   const double a_peak = 10.0 / std::sqrt(3.0) * p.distance / (p.duration * p.duration);
   // Starts and arrives at rest: over the first and the last sample S moves by 10 (dt/T_r)^3, i.e. a
   // mean velocity of O(dt^2) (2.5e-5 m/s here), which vanishes with dt.
-  const double v_end_bound = 10.0 * p.distance * std::pow(kDt / p.duration, 3) / kDt;
+  const double v_end_bound = 10.0 * p.distance * std::pow(kTick / p.duration, 3) / kTick;
   EXPECT_LT(std::abs(v.front()), v_end_bound * 1.001);
   EXPECT_LT(std::abs(v[n_retract - 1]), v_end_bound * 1.001);
   EXPECT_EQ(v.back(), 0.0);  // then frozen
   EXPECT_NEAR(*std::max_element(v.begin(), v.end()), v_peak, 1e-4 * v_peak);
   double max_dv = 0.0;
   for (std::size_t k = 1; k < v.size(); ++k) max_dv = std::max(max_dv, std::abs(v[k] - v[k - 1]));
-  EXPECT_LT(max_dv, a_peak * kDt * 1.001);
-  EXPECT_GT(max_dv, a_peak * kDt * 0.99);  // the bound is tight: the check would see a jump
+  EXPECT_LT(max_dv, a_peak * kTick * 1.001);
+  EXPECT_GT(max_dv, a_peak * kTick * 0.99);  // the bound is tight: the check would see a jump
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -493,7 +493,7 @@ TEST(AllStrategies, PersistentWallSeparatesTheBehaviours) {
     Vec3 y = nominal(0.0), f = Vec3::Zero();
     double f_peak = 0.0;
     for (int i = 0; i < 4000; ++i) {
-      y = s->Step(i * kDt, nominal(i * kDt), f);
+      y = s->Step(i * kTick, nominal(i * kTick), f);
       f = Vec3(0.0, y.y() < y_w ? k_env * (y_w - y.y()) : 0.0, 0.0);
       f_peak = std::max(f_peak, f.y());
     }

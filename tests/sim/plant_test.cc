@@ -27,7 +27,7 @@ using testing::WriteFile;
 
 constexpr double kG = 9.81;
 
-std::string Robot(const std::string& body) { return "<robot name=\"t\">\n" + body + "</robot>\n"; }
+std::string RobotXml(const std::string& body) { return "<robot name=\"t\">\n" + body + "</robot>\n"; }
 
 std::string Sphere(double r, const std::string& xyz = "0 0 0") {
   return "<collision><origin xyz=\"" + xyz + "\"/><geometry><sphere radius=\"" + std::to_string(r) +
@@ -37,7 +37,7 @@ std::string Sphere(double r, const std::string& xyz = "0 0 0") {
 // A branched tree: off-diagonal inertias, COM offsets with rotations, tilted joint axes, a fixed
 // branch, a massless tool frame, every joint type.
 std::string BranchedUrdf() {
-  return Robot(
+  return RobotXml(
       "<link name=\"base\">" +
       InertialXml(2.0, "0.01 -0.02 0.05", "0.1 0.2 0.3", "0.02 0.001 -0.002 0.03 0.0015 0.025") +
       "<collision><geometry><box size=\"0.2 0.2 0.1\"/></geometry></collision></link>\n"
@@ -160,7 +160,7 @@ TEST(PlantKinematics, ShippedRobotIfPresent) {
 
 constexpr double kPendulumMass = 1.3;
 std::string PendulumUrdf() {
-  return Robot("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
+  return RobotXml("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
                "</link>\n<link name=\"arm\">" +
                InertialXml(kPendulumMass, "0.3 0.02 0.05", "0.2 0.4 0.1",
                            "0.01 0.002 0.001 0.02 -0.001 0.015") +
@@ -231,8 +231,8 @@ std::string SliderUrdf(bool with_tangential_joint) {
       std::string(with_tangential_joint ? "carriage" : "tip") +
       "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-0.5\" upper=\"0.5\" effort=\"100\" "
       "velocity=\"1\"/></joint>\n";
-  if (!with_tangential_joint) return Robot(base + tip + lift);
-  return Robot(base + "<link name=\"carriage\">" +
+  if (!with_tangential_joint) return RobotXml(base + tip + lift);
+  return RobotXml(base + "<link name=\"carriage\">" +
                InertialXml(kTipMass, "0 0 0", "0 0 0", "1e-5 0 0 1e-5 0 1e-5") + "</link>\n" + tip +
                lift +
                "<joint name=\"slide\" type=\"prismatic\"><parent link=\"carriage\"/><child "
@@ -348,7 +348,7 @@ TEST(PlantContact, StaticFrictionBalancesATangentialPushAndSlidingReadsMuN) {
 // Forearm proxy: a horizontal push on the capsule.
 
 std::string PusherUrdf() {
-  return Robot("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
+  return RobotXml("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
                "</link>\n<link name=\"tip\">" +
                InertialXml(kTipMass, "0 0 0", "0 0 0", "1e-5 0 0 1e-5 0 1e-5") + Sphere(kTipRadius) +
                "</link>\n<joint name=\"push\" type=\"prismatic\"><parent link=\"base\"/><child "
@@ -559,7 +559,7 @@ namespace {
 
 std::string TwoLinkUrdf(const std::string& second_joint_extra, const std::string& first_limit) {
   const std::string link = InertialXml(0.5, "0.1 0 0", "0 0 0", "0.001 0 0 0.004 0 0.004");
-  return Robot("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
+  return RobotXml("<link name=\"base\">" + InertialXml(1.0, "0 0 0", "0 0 0", "0.01 0 0 0.01 0 0.01") +
                "</link>\n<link name=\"a\">" + link + "</link>\n<link name=\"b\">" + link +
                "</link>\n<joint name=\"ja\" type=\"revolute\"><parent link=\"base\"/><child "
                "link=\"a\"/><origin xyz=\"0 0 1\"/><axis xyz=\"0 1 0\"/>" + first_limit +

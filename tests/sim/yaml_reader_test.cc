@@ -45,14 +45,14 @@ TEST(YamlMap, ReadsTypedValuesWithDefaults) {
   const YAML::Node n = ParseYamlText("a: 1.5\nb: [1, 2, 3]\nc: cubic\nd: {e: 4}\nf: true\n", "t.yaml");
   YamlMap m(n, "t.yaml", "");
   EXPECT_EQ(m.Number("a", 0, Range::Any()), 1.5);
-  EXPECT_EQ(m.Triple("b", {}, Range::Any()), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(m.Triple("b", Eigen::Vector3d::Zero(), Range::Any()), Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(m.Choice("c", "quintic", {"quintic", "cubic"}), "cubic");
   YamlMap d = m.Child("d");
   EXPECT_EQ(d.Integer("e", 0, 0, 10), 4);
   d.Finish();
   EXPECT_TRUE(m.Boolean("f", false));
   EXPECT_EQ(m.Number("missing", 7.0, Range::Any()), 7.0);
-  EXPECT_EQ(m.NumberOrTriple("b", {}, Range::Any()), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(m.NumberOrTriple("b", Eigen::Vector3d::Zero(), Range::Any()), Eigen::Vector3d(1, 2, 3));
   m.Finish();
 }
 
@@ -72,9 +72,9 @@ TEST(YamlMap, TypeErrors) {
   YamlMap m(n, "f.yaml", "");
   EXPECT_EQ(ErrorOf([&] { m.Number("a", 0, Range::Any()); }),
             "f.yaml:1: key 'a': value 'hello' is not a finite number; allowed: a finite number");
-  EXPECT_NE(ErrorOf([&] { m.Triple("b", {}, Range::Any()); }).find("f.yaml:2: key 'b': value '[1, 2]' is not a list of 3"),
+  EXPECT_NE(ErrorOf([&] { m.Triple("b", Eigen::Vector3d::Zero(), Range::Any()); }).find("f.yaml:2: key 'b': value '[1, 2]' is not a list of 3"),
             std::string::npos);
-  EXPECT_EQ(ErrorOf([&] { m.Triple("c", {}, Range::Any()); }),
+  EXPECT_EQ(ErrorOf([&] { m.Triple("c", Eigen::Vector3d::Zero(), Range::Any()); }),
             "f.yaml:3: key 'c[1]': value 'x' is not a finite number; allowed: a finite number");
   EXPECT_NE(ErrorOf([&] { m.Integer("d", 0, 0, 5); }).find("is not a whole number"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { m.Boolean("e", false); }).find("allowed: true or false"), std::string::npos);
