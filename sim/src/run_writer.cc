@@ -62,25 +62,88 @@ std::runtime_error WriteFailed(const fs::path& shown, int err) {
                             (IsOutOfSpace(err) ? " (disk full?)" : ""));
 }
 
-// Writes `content` to a new file with POSIX calls, so that a failure has its reason (errno);
-// `shown` is the path named in the message (the final one, not the temporary folder's).
-void WriteNewFile(const fs::path& path, std::string_view content, const fs::path& shown) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw WriteFailed(shown, errno);
-  const char* p = content.data();
-  std::size_t left = content.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : EIO;
-      ::close(fd);
-      throw WriteFailed(shown, err);
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
+// A new file written with POSIX calls through a 64 KiB buffer, its size and CRC-32 kept as it goes:
+// a failure has its reason (errno), and a long time series is neither held in memory whole nor read
+// back to be digested. `shown` is the path named in messages (the final one, not the temporary
+// folder's). Use it as an ostream's buffer, then Close() for the digest; a write error is kept and
+// thrown by Close().
+class DigestingFileBuf : public std::streambuf {
+ public:
+  DigestingFileBuf(const fs::path& path, fs::path shown) : shown_(std::move(shown)) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw WriteFailed(shown_, errno);
+    crc_ = ::crc32(0L, Z_NULL, 0);
+    setp(buf_, buf_ + sizeof buf_);
   }
-  if (::close(fd) != 0) throw WriteFailed(shown, errno);
+  ~DigestingFileBuf() override {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  DigestingFileBuf(const DigestingFileBuf&) = delete;
+  DigestingFileBuf& operator=(const DigestingFileBuf&) = delete;
+
+  FileDigest Close() {
+    Drain();
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0 && error_ == 0) error_ = errno;
+    if (error_ != 0) throw WriteFailed(shown_, error_);
+    return {bytes_, static_cast<std::uint32_t>(crc_)};
+  }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (!Drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return Drain() ? 0 : -1; }
+
+ private:
+  // Writes the buffered bytes; false (and error_ set) once a write has failed.
+  bool Drain() {
+    const char* p = pbase();
+    std::size_t left = static_cast<std::size_t>(pptr() - pbase());
+    crc_ = ::crc32(crc_, reinterpret_cast<const Bytef*>(p), static_cast<uInt>(left));
+    bytes_ += left;
+    while (left > 0 && error_ == 0) {
+      const ssize_t n = ::write(fd_, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        error_ = n < 0 ? errno : EIO;
+        break;
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    setp(buf_, buf_ + sizeof buf_);
+    return error_ == 0;
+  }
+
+  fs::path shown_;
+  int fd_ = -1;
+  int error_ = 0;
+  uLong crc_ = 0;
+  std::uintmax_t bytes_ = 0;
+  char buf_[1 << 16];
+};
+
+// Writes a new file with `write(stream)` and returns its digest (throws WriteFailed naming `shown`).
+template <class Write>
+FileDigest WriteNewFileWith(const fs::path& path, const fs::path& shown, Write&& write) {
+  DigestingFileBuf buf(path, shown);
+  std::ostream os(&buf);
+  write(os);
+  os.flush();
+  return buf.Close();
+}
+
+FileDigest WriteNewFile(const fs::path& path, std::string_view content, const fs::path& shown) {
+  return WriteNewFileWith(path, shown, [&](std::ostream& os) {
+    os.write(content.data(), static_cast<std::streamsize>(content.size()));
+  });
 }
 
 std::string Hex32(std::uint32_t v) {
@@ -427,22 +490,17 @@ void WriteRunFolder(const fs::path& dir, const RunOutput& o) {
   try {
     std::vector<std::pair<std::string, FileDigest>> digests;
     auto put = [&](const char* name, std::string_view content) {
-      WriteNewFile(tmp / name, content, dir / name);
-      digests.emplace_back(name, DigestBytes(content));
+      digests.emplace_back(name, WriteNewFile(tmp / name, content, dir / name));
     };
-    {
-      std::ostringstream ts;
-      WriteTimeseriesCsv(ts, o.record, o.decimation);
-      put("timeseries.csv", ts.view());
-    }
+    // The time series and the poses are streamed to their files, not assembled in memory first.
+    auto stream = [&](const char* name, auto&& write) {
+      digests.emplace_back(name, WriteNewFileWith(tmp / name, dir / name, write));
+    };
+    stream("timeseries.csv", [&](std::ostream& os) { WriteTimeseriesCsv(os, o.record, o.decimation); });
     put("metrics.json", MetricsJson(o.metrics, o.info));
     put("scenario.resolved.yaml", o.resolved_scenario_yaml);
     put("scene.yaml", SceneYaml(o));
-    {
-      std::ostringstream pb;
-      WritePosesBin(pb, o.poses);
-      put("poses.bin", pb.view());
-    }
+    stream("poses.bin", [&](std::ostream& os) { WritePosesBin(os, o.poses); });
     // The manifest last: its presence marks a complete folder; it holds every file's size and
     // CRC-32, so that a reader can tell an intact folder from a damaged one.
     WriteNewFile(tmp / "manifest.json", ManifestJson(o, digests), dir / "manifest.json");
