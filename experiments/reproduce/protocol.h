@@ -1,0 +1,142 @@
+// The reproduction protocol (scenarios/paper/protocol.yaml, docs/protocol.md): everything
+// `refshape reproduce` runs and every rule it judges by, declared in one file before anything runs.
+//
+//   stages       the sweeps (one sweep file each, beside the protocol) and how each is replicated
+//                over seeds of the sensor noise and run over the declared unknowns (the band)
+//   calibration  the one fit: parameters swept on a grid (its own sweep file) against the primary
+//                readings of the claims whose role is `calibration`; the best point's values are
+//                then `set` in the stages it applies to (their runs are predictions)
+//   unknowns     parameters the paper does not give, each a range [low, high] around the nominal;
+//                a band run sets one unknown at one end (one at a time), everything else nominal
+//   claims       the paper's claims: its words, the quantity, the readings (one primary, argued from
+//                the paper's words; the others reported beside it), the role, the paper's number and
+//                a two-sided relative tolerance, or a trend test
+//
+// What reproduce writes from it (the folder's layout, reproduce.h):
+//   OUT/stages/NAME.yaml, OUT/stages/NAME.band.yaml   the sweep files generated for each stage
+//   OUT/NAME/          the nominal sweep (replicates: summary.csv, summary_stats.csv)
+//   OUT/NAME.band/     the band sweep: cases "UNKNOWN.low" and "UNKNOWN.high", one replicate
+//                      (the stage's first seed), over the stage's band axes
+//   OUT/calibration/   the calibration grid; OUT/calibration.json its result
+//   OUT/claims.json    every claim x reading, evaluated (claims.h); report.md is generated from it
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "refshape/io/override.h"
+
+namespace refshape::experiments {
+
+// How much of the protocol runs: `refshape reproduce` (default: within 60 s on 2 cores) or
+// `refshape reproduce --full` (every band point, every unknown, the full replicates).
+enum class ProtocolScope { kDefault, kFull };
+
+enum class ClaimRole { kCalibration, kPrediction, kTrend };
+const char* ClaimRoleName(ClaimRole r);  // "calibration" | "prediction" | "trend"
+
+// A key path and a value, e.g. {"trajectory.contact_velocity", 0.3}.
+using KeyValue = std::pair<std::string, double>;
+
+struct ProtocolStage {
+  std::string name;              // "fig4_k": letters, digits, '_'; the folder name; unique
+  std::filesystem::path sweep;   // the sweep file (absolute once loaded; relative to the protocol)
+  int replicates = 1;            // nominal runs per point in the default scope (seeds S .. S+R-1)
+  int full_replicates = 1;       // ... and with --full (>= replicates)
+  bool calibrated = false;       // takes the calibration's values in its `set`
+  // The band's points in the default scope: for each listed axis key, the values (of the sweep's
+  // own values) the band runs; an axis not listed runs all its values. With --full: all values.
+  // A stage without `band` runs no band (band_low/high of its claims are null).
+  bool band = false;
+  std::vector<std::pair<std::string, std::vector<double>>> band_axes;
+  int line = 0;
+};
+
+struct ProtocolUnknown {
+  std::string name;           // "sensor_delay": letters, digits, '_'; unique; case names NAME.low/high
+  std::string key;            // the scenario key path it sets (e.g. "sensor.delay")
+  double nominal = 0, low = 0, high = 0;  // low <= nominal <= high, in the key's SI unit
+  std::vector<io::Override> with;         // set with it in its band runs (e.g. hand.fingers=compliant)
+  std::vector<std::string> stages;        // the stages whose band it is in
+  bool in_default = true;     // in the default scope's band (every unknown is in --full)
+  std::string source;         // why this range (docs/models.md, a datasheet, an estimate)
+  int line = 0;
+};
+
+struct ProtocolCalibration {
+  std::filesystem::path sweep;        // the grid (a sweep file whose axes are the parameters)
+  std::vector<std::string> targets;   // ids of the claims with role calibration
+  // "sum_sq_log_error": sum over the targets of ln(ours / paper)^2, ours the primary reading at
+  // the grid point (its first seed); the grid point with the least objective is chosen (the first
+  // in index order on a tie).
+  std::string objective = "sum_sq_log_error";
+  std::vector<std::string> applies_to;  // the stages that take the chosen values
+  int line = 0;
+};
+
+struct Reading {
+  std::string metric;    // a metric name (run_folder/schema.h: a summary.csv column)
+  bool primary = false;  // exactly one per claim
+  std::string argument;  // why this reading: for the primary, from the paper's words
+  // Compare |metric| (`magnitude: true`): a signed reading (e.g. disp_normal_from_detect, negative
+  // for a yield) against the paper's unsigned number, or in a trend test.
+  bool magnitude = false;
+};
+
+// A trend: the mean of `metric` over the plateau points minus its mean over the low-end points
+// (all replicates of those axis values, the claim's `where` fixing the other axes) has the sign
+// `direction` with its 95 % interval (Welch) excluding zero, and |difference| >= min_effect x the
+// low end's mean in magnitude (relative). Ties of saturated points cannot flip it (no ranks).
+struct TrendTest {
+  std::string axis;              // the swept key path (e.g. "strategy.shaper.ko")
+  std::vector<double> low_end;   // axis values forming the low end
+  std::vector<double> plateau;   // axis values forming the plateau (the high end)
+  int direction = +1;            // +1: larger on the plateau; -1: smaller on the plateau
+  double min_effect = 0.0;       // relative, >= 0
+};
+
+// The paper's compromise claim: `point` is within max_distance of the Pareto front of the stage's
+// grid in the (force, displacement) plane, each normalised by its range over the grid.
+struct ParetoTest {
+  std::vector<KeyValue> point;   // e.g. {strategy.shaper.k: 50, strategy.shaper.ko: 50}
+  std::string force_metric, displacement_metric;
+  double max_distance = 0.1;
+};
+
+struct ProtocolClaim {
+  std::string id;          // "fig6.force.v0.3": letters, digits, '_', '.', '-'; unique
+  std::string figure;      // "Fig. 6"
+  std::string claim;       // the paper's words
+  std::string quantity;    // what is compared, in words
+  ClaimRole role = ClaimRole::kPrediction;
+  std::string stage;       // the stage whose runs it reads
+  std::vector<KeyValue> where;  // fixes axes of the stage (a value claim: every axis)
+  std::optional<double> paper;      // the paper's number [SI]; calibration/prediction only
+  std::optional<double> tolerance;  // two-sided relative: |ours - paper| <= tolerance * |paper|
+  std::optional<TrendTest> trend;   // role trend: one of trend / pareto
+  std::optional<ParetoTest> pareto;
+  std::vector<Reading> readings;    // at least one; exactly one primary
+  int line = 0;
+};
+
+struct Protocol {
+  std::filesystem::path file;  // as given
+  std::vector<ProtocolStage> stages;         // in run order
+  std::optional<ProtocolCalibration> calibration;
+  std::vector<ProtocolUnknown> unknowns;
+  std::vector<ProtocolClaim> claims;         // in report order
+  const ProtocolStage* FindStage(const std::string& name) const;
+  const ProtocolClaim* FindClaim(const std::string& id) const;
+};
+
+// Reads and checks a protocol file strictly (io::YamlMap): unknown keys, a missing sweep file, a
+// claim naming an unknown stage or an axis its stage does not sweep, a `where`/band value that is
+// not one of the stage's axis values, no or two primary readings, a metric that run_folder/schema.h
+// does not know, a value claim without paper/tolerance or a trend with them, low > nominal > high:
+// each an io::InputError naming the file, line, key, value and what is allowed.
+Protocol LoadProtocol(const std::filesystem::path& file);
+
+}  // namespace refshape::experiments
