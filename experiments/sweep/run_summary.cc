@@ -115,10 +115,15 @@ void WriteSummaryCsv(std::ostream& stream, const std::vector<std::string>& axis_
                      const std::vector<const SummaryRow*>& with_results) {
   std::vector<std::string> columns;
   std::map<std::string, std::size_t> column_of;
+  // A metric named as an axis (`seed`: a run's input, echoed in its metrics.json) is the axis's
+  // value: one column, the axis's, not two of the same name.
+  const auto is_axis = [&axis_keys](const std::string& name) {
+    return std::find(axis_keys.begin(), axis_keys.end(), name) != axis_keys.end();
+  };
   for (const SummaryRow* r : with_results)
     for (std::size_t m = 0; m < r->metrics.values.size(); ++m) {
       const std::string& name = r->metrics.values[m].first;
-      if (IsTimingColumn(name)) continue;                       // timing.csv
+      if (IsTimingColumn(name) || is_axis(name)) continue;     // timing.csv; the axis's column
       if (m < columns.size() && columns[m] == name) continue;  // the usual case: same order
       if (column_of.emplace(name, columns.size()).second) columns.push_back(name);
     }
@@ -141,7 +146,7 @@ void WriteSummaryCsv(std::ostream& stream, const std::vector<std::string>& axis_
       const auto& [name, value] = r.metrics.values[m];
       // Usually every run has the same metrics in the same order: skip the lookup then.
       const std::size_t c = m < columns.size() && columns[m] == name ? m
-                            : IsTimingColumn(name)                   ? columns.size()
+                            : IsTimingColumn(name) || is_axis(name)  ? columns.size()
                                                                      : column_of.at(name);
       if (c < columns.size()) cells[c] = &value;
     }

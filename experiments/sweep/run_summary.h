@@ -7,6 +7,8 @@
 // (iso15066) becomes <name>.<field>; true/false become 1/0; strings other than `status` are left
 // out; null or missing is an empty cell. The metric columns are the union over the points that have
 // results, in the order of their first appearance by point index, so every row has every column.
+// A metric named as an axis (a `seed` axis: the run's metrics.json echoes its seed) is not repeated:
+// the axis's column holds it.
 //
 // The table is a function of the results only: a number with a fraction or an exponent is written
 // as the shortest text that reads back as the same double (std::to_chars), a whole number as

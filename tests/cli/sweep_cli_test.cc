@@ -42,7 +42,7 @@ TEST(SweepCli, TheSameSweepTwiceGivesByteIdenticalSummariesAndTimingApart) {
   EXPECT_EQ(a, d.Read("b/summary.csv"));
   EXPECT_EQ(FirstLine(a).find("wall_time"), std::string::npos) << FirstLine(a);
   EXPECT_EQ(FirstLine(a).find("real_time_factor"), std::string::npos) << FirstLine(a);
-  EXPECT_NE(FirstLine(a).find("peak_force"), std::string::npos) << FirstLine(a);
+  EXPECT_NE(FirstLine(a).find("peak_force_measured"), std::string::npos) << FirstLine(a);
   const std::string timing = d.Read("a/timing.csv");
   EXPECT_EQ(FirstLine(timing), "index,run,wall_time,real_time_factor");
   std::istringstream rows(timing);

@@ -2,7 +2,7 @@
 // resolved scenario, writes a run folder the way the simulator does (assembled as
 // .NAME.partial-PID, manifest.json last with every file's size and CRC-32, renamed into place;
 // sim/run_writer.h) with metrics that are simple functions of the point:
-//   peak_force = k * v, peak_force_axis = [k, v, null], after_contact_displacement = v / k
+//   peak_force_measured = k * v, peak_force_measured_axis = [k, v, null], disp_3d_from_detect = v / k
 // (k = strategy.shaper.k, v = trajectory.contact_velocity), and misbehaves on purpose for some k:
 //   k = 13   diverges: writes its folder with status "diverged: fake divergence", exits 1
 //   k = 7    fails: prints "fake_runner: boom at k = 7" on stderr, exits 3, no folder
@@ -140,11 +140,11 @@ int main(int argc, char** argv) {
   char metrics[1024];
   std::snprintf(metrics, sizeof metrics,
                 "{\n  \"status\": \"%s\",\n  \"strategy\": \"shaper\",\n  \"t_detect\": null,\n"
-                "  \"peak_force\": %.17g,\n  \"peak_force_axis\": [%.17g, %.17g, null],\n"
-                "  \"after_contact_displacement\": %.17g,\n  \"recontacts\": 0,\n"
-                "  \"iso15066\": {\"region\": \"lower_arm\", \"transient_limit\": 320, "
-                "\"peak_over_limit\": %.17g, \"pass\": %s}\n}\n",
-                diverged ? "diverged: fake divergence" : "ok", k * v, k, v, v / k, k * v / 320.0,
+                "  \"peak_force_measured\": %.17g,\n  \"peak_force_measured_axis\": [%.17g, %.17g, null],\n"
+                "  \"disp_3d_from_detect\": %.17g,\n  \"recontacts\": 0,\n"
+                "  \"iso15066\": {\"region\": \"lower_arm\", \"transient_force_limit\": 320, "
+                "\"transient_force_margin\": %.17g, \"pass\": %s}\n}\n",
+                diverged ? "diverged: fake divergence" : "ok", k * v, k, v, v / k, 1.0 - k * v / 320.0,
                 k * v < 320.0 ? "true" : "false");
   std::string metrics_text = metrics;
   if (env_is("FAKE_RUN_SEED_METRIC", 1))  // one more metric, before the closing brace

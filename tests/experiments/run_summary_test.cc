@@ -116,5 +116,20 @@ TEST_F(RunSummaryTest, NumbersAreWrittenShortestAndTimingGoesToItsOwnTable) {
   EXPECT_EQ(timing.str(), "index,run,wall_time,real_time_factor\n0,runs/0000,0.731,8.2\n2,runs/0002,,\n");
 }
 
+// A `seed` axis and the `seed` every metrics.json echoes: one column (the axis's), in every row,
+// and the metrics after it keep their own columns.
+TEST(RunSummary, AMetricNamedAsAnAxisIsTheAxissColumnNotASecondOne) {
+  std::vector<SummaryRow> rows(2);
+  rows[0] = {"runs/0000", "ok", {"5", "1"}, {"ok", {{"seed", "1"}, {"impulse", "0.25"}}}};
+  rows[1] = {"runs/0001", "ok", {"5", "2"}, {"ok", {{"seed", "2"}, {"impulse", "0.5"}}}};
+  EXPECT_EQ(SummaryCsv({"k", "seed"}, rows),
+            "index,run,status,k,seed,impulse\n0,runs/0000,ok,5,1,0.25\n1,runs/0001,ok,5,2,0.5\n");
+  // Without a seed axis the metric keeps its column.
+  rows[0].axis_values = {"5"};
+  rows[1].axis_values = {"5"};
+  EXPECT_EQ(SummaryCsv({"k"}, rows),
+            "index,run,status,k,seed,impulse\n0,runs/0000,ok,5,1,0.25\n1,runs/0001,ok,5,2,0.5\n");
+}
+
 }  // namespace
 }  // namespace refshape::experiments

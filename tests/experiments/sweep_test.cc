@@ -143,7 +143,7 @@ std::vector<pid_t> UnfinishedRuns(const fs::path& log) {
 }
 
 // Every point's result exactly once: one summary row per point, in order, ok, with the metric of
-// its own point (peak_force = k v, v = 0.1); in runs/ exactly one intact folder and one log per
+// its own point (peak_force_measured = k v, v = 0.1); in runs/ exactly one intact folder and one log per
 // point and nothing else (no duplicate, no temporary folder).
 void ExpectEveryPointExactlyOnce(const fs::path& out, const std::vector<double>& k) {
   const std::vector<Row> rows = ReadSummary(out / "summary.csv");
@@ -153,7 +153,7 @@ void ExpectEveryPointExactlyOnce(const fs::path& out, const std::vector<double>&
     EXPECT_EQ(rows[i].at("index"), std::to_string(i));
     EXPECT_EQ(rows[i].at("run"), "runs/" + RunName(i));
     EXPECT_EQ(rows[i].at("status"), "ok") << i;
-    EXPECT_DOUBLE_EQ(Num(rows[i].at("peak_force")), k[i] * 0.1) << i;
+    EXPECT_DOUBLE_EQ(Num(rows[i].at("peak_force_measured")), k[i] * 0.1) << i;
     EXPECT_EQ(run_folder::VerifyRunFolder(out / "runs" / RunName(i)), "") << i;
     expected.insert(RunName(i));
     expected.insert(RunName(i) + ".log");
@@ -239,14 +239,14 @@ TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
                                              "strategy.shaper.k",
                                              "trajectory.contact_velocity",
                                              "t_detect",
-                                             "peak_force",
-                                             "peak_force_axis_x",
-                                             "peak_force_axis_y",
-                                             "peak_force_axis_z",
-                                             "after_contact_displacement",
+                                             "peak_force_measured",
+                                             "peak_force_measured_axis_x",
+                                             "peak_force_measured_axis_y",
+                                             "peak_force_measured_axis_z",
+                                             "disp_3d_from_detect",
                                              "recontacts",
-                                             "iso15066.transient_limit",
-                                             "iso15066.peak_over_limit",
+                                             "iso15066.transient_force_limit",
+                                             "iso15066.transient_force_margin",
                                              "iso15066.pass"};
   EXPECT_EQ(header, expected);
   const double k[] = {5, 5, 10, 10, 20, 20}, v[] = {0.1, 0.3, 0.1, 0.3, 0.1, 0.3};
@@ -259,11 +259,11 @@ TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
     EXPECT_EQ(r.at("status"), "ok");
     EXPECT_EQ(Num(r.at("strategy.shaper.k")), k[i]);
     EXPECT_EQ(Num(r.at("trajectory.contact_velocity")), v[i]);
-    EXPECT_DOUBLE_EQ(Num(r.at("peak_force")), k[i] * v[i]);  // the fake's metric: read the point
-    EXPECT_DOUBLE_EQ(Num(r.at("after_contact_displacement")), v[i] / k[i]);
-    EXPECT_EQ(Num(r.at("peak_force_axis_x")), k[i]);
-    EXPECT_EQ(Num(r.at("peak_force_axis_y")), v[i]);
-    EXPECT_EQ(r.at("peak_force_axis_z"), "");  // null
+    EXPECT_DOUBLE_EQ(Num(r.at("peak_force_measured")), k[i] * v[i]);  // the fake's metric: read the point
+    EXPECT_DOUBLE_EQ(Num(r.at("disp_3d_from_detect")), v[i] / k[i]);
+    EXPECT_EQ(Num(r.at("peak_force_measured_axis_x")), k[i]);
+    EXPECT_EQ(Num(r.at("peak_force_measured_axis_y")), v[i]);
+    EXPECT_EQ(r.at("peak_force_measured_axis_z"), "");  // null
     EXPECT_EQ(r.at("t_detect"), "");
     EXPECT_EQ(r.at("iso15066.pass"), "1");
     EXPECT_TRUE(fs::exists(out() / "runs" / name / "manifest.json"));
@@ -291,11 +291,11 @@ TEST_F(SweepTest, FailingAndDivergingRunsAreRecordedAndTheOthersComplete) {
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0].at("status"), "ok");
   EXPECT_EQ(rows[1].at("status"), "failed: exit code 3: fake_runner: boom at k = 7");
-  EXPECT_EQ(rows[1].at("peak_force"), "");  // no results: empty cells, same columns
+  EXPECT_EQ(rows[1].at("peak_force_measured"), "");  // no results: empty cells, same columns
   EXPECT_EQ(rows[2].at("status"), "diverged: fake divergence");
-  EXPECT_DOUBLE_EQ(Num(rows[2].at("peak_force")), 1.3);  // a diverged run keeps its metrics
+  EXPECT_DOUBLE_EQ(Num(rows[2].at("peak_force_measured")), 1.3);  // a diverged run keeps its metrics
   EXPECT_EQ(rows[3].at("status"), "ok");
-  EXPECT_DOUBLE_EQ(Num(rows[3].at("peak_force")), 1.0);
+  EXPECT_DOUBLE_EQ(Num(rows[3].at("peak_force_measured")), 1.0);
   EXPECT_FALSE(fs::exists(out() / "runs" / "0001"));
   EXPECT_NE(ReadText(out() / "runs" / "0001.log").find("boom"), std::string::npos);
 }
@@ -380,7 +380,7 @@ TEST_F(SweepTest, ForkRunnerRecordsAChildThatAbortsOrThrowsAndGoesOn) {
   EXPECT_EQ(rows[0].at("status").rfind("failed: signal SIGABRT", 0), 0u) << rows[0].at("status");
   EXPECT_EQ(rows[1].at("status"), "failed: exit code 1: refshape: failed: thrown in the child");
   EXPECT_EQ(rows[2].at("status"), "ok");
-  EXPECT_DOUBLE_EQ(Num(rows[2].at("peak_force")), 2.0);
+  EXPECT_DOUBLE_EQ(Num(rows[2].at("peak_force_measured")), 2.0);
   EXPECT_EQ(CountLines(log_, "done"), 1);
 }
 
@@ -513,7 +513,7 @@ TEST_F(SweepTest, ResumeRedoesOnlyWhatIsMissingAndCleansTempFolders) {
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 4u);
   for (const Row& r : rows) EXPECT_EQ(r.at("status"), "ok");
-  EXPECT_DOUBLE_EQ(Num(rows[3].at("peak_force")), 4.0);
+  EXPECT_DOUBLE_EQ(Num(rows[3].at("peak_force_measured")), 4.0);
   // A third start has nothing left to do.
   ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 6);
@@ -632,7 +632,7 @@ TEST_F(SweepTest, SigtermAfterARunFinishedWritingKeepsItOkAndLeavesNoEmptyLog) {
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[0].at("status"), "ok");  // killed by SIGTERM after its folder was complete
-  EXPECT_DOUBLE_EQ(Num(rows[0].at("peak_force")), 0.5);
+  EXPECT_DOUBLE_EQ(Num(rows[0].at("peak_force_measured")), 0.5);
   EXPECT_EQ(rows[1].at("status"), "pending");  // interrupted: left for resume
   EXPECT_EQ(rows[2].at("status"), "pending");  // never started
   EXPECT_FALSE(fs::exists(out() / "runs" / "0001.log"));  // it was empty
@@ -828,7 +828,7 @@ TEST_F(SweepTest, ARunWhoseFolderDoesNotVerifyIsAFailureAndIsRedoneOnResume) {
   for (const Row& r : rows) {
     EXPECT_EQ(r.at("status").rfind("failed: its run folder is not intact: ", 0), 0u) << r.at("status");
     EXPECT_NE(r.at("status").find("metrics.json: CRC-32 "), std::string::npos) << r.at("status");
-    EXPECT_EQ(r.count("peak_force"), 0u);  // no metrics were read: not even their columns
+    EXPECT_EQ(r.count("peak_force_measured"), 0u);  // no metrics were read: not even their columns
   }
   ::unsetenv("FAKE_RUN_CORRUPT");
   ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
@@ -1066,9 +1066,9 @@ TEST_F(SweepTest, CasesAndReplicatesWriteCaseColumnsAndStatisticsAndResume) {
     EXPECT_NEAR(Num(r.at("ci95_high")), 83.53102368087347, 1e-8);
     EXPECT_EQ(r.at("ok") + r.at("diverged") + r.at("failed") + r.at("pending"), "2110");
   }
-  // peak_force = k v is the same in every replicate: sd 0, the interval is the mean.
+  // peak_force_measured = k v is the same in every replicate: sd 0, the interval is the mean.
   {
-    const Row& r = StatsRow(stats, "k10", "0.1", "peak_force");
+    const Row& r = StatsRow(stats, "k10", "0.1", "peak_force_measured");
     EXPECT_EQ(r.at("n"), "2");
     EXPECT_DOUBLE_EQ(Num(r.at("mean")), 1.0);
     EXPECT_EQ(r.at("sd"), "0");

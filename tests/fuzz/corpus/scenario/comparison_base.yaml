@@ -1,9 +1,8 @@
-# The base of the strategy comparison: the wooden surface and the (calibrated) forearm of
-# ../human_contact.yaml, both configured, so that the sweep can switch obstacle.type between them.
-# Keep the forearm block identical to ../human_contact.yaml (tests/bench checks it).
+# The base of the strategy comparison: the wooden surface and the forearm of ../human_contact.yaml
+# (both the schema's forearm), so that the sweep can switch obstacle.type between them.
 seed: 1
 duration: 6.0                        # s simulated
-robot: ../robots/lwr4plus_shadow_lite/profile.yaml
+robot: ../../robots/lwr4plus_shadow_lite/profile.yaml
 trajectory:
   start: [-0.852, 0.094, 0.501]      # P0, m, world frame, the FF sensor dome centre
   end:   [-0.852, -0.100, 0.501]     # P1
@@ -17,22 +16,10 @@ obstacle:
     stiffness: 5.0e5                 # N/m, wood (docs/models.md); in series with the 2e4 N/m dome
     damping: 200.0                   # N*s/m
     friction: 0.7
-  forearm:
-    center: [-0.852, -0.048, 0.501]  # capsule axis along world x; skin at y = -0.013
-    rpy: [0.0, 1.5707963267948966, 0.0]
-    radius: 0.035                    # m
-    length: 0.26                     # m, end to end
-    mass: 2.0                        # kg, ISO/TS 15066 lower arm effective mass
-    mount_stiffness: 4.0e4           # N/m, ISO/TS 15066 lower arm K = 40 N/mm
-    mount_damping: 170.0             # N*s/m, zeta ~0.3 (docs/models.md, L)
-    # Calibrated ONCE against the paper's 0.1 m/s numbers (scripts/calibrate_forearm.py over
-    # scenarios/paper/calibrate_forearm.yaml: mount 300/3000/40000 N/m x skin 100-3000 N/m x skin
-    # damping 1/3/10 N*s/m, minimising |F/0.76 - 1| + |d/0.0107 - 1|): the best point matches the
-    # peak force (0.736 N) but not the displacement (3.4 mm against 10.7 mm); no point of the grid
-    # reaches more than 6 mm. The 0.3 m/s run is a prediction with these values.
-    skin_stiffness: 197.4            # N/m (calibrated; L-grade before): far softer than K at ~1 N
-    skin_damping: 1.0                # N*s/m (calibrated)
-    friction: 0.6
+  # The forearm is the schema's (sim/include/refshape/sim/plant_config.h ForearmConfig, one source of
+  # truth): a 2 kg capsule of radius 35 mm on the ISO/TS 15066 lower-arm mount, skin at y = -0.013,
+  # 25 mm of soft tissue over a rigid bone, F = k0 d / (1 - d/h)^n with k0 = 100 N/m, n = 1,
+  # 5 N*s/m. Every value and its source: docs/models.md "Human forearm proxy".
 strategy:
   type: shaper
   shaper: {fth: 0.5, k: 50, ko: 50, delta: 1.0, switching: quintic}
