@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Calibrates the forearm proxy once against the paper's 0.1 m/s human-contact numbers.
-Runs `refshape sweep scenarios/paper/calibrate_forearm.yaml`, then ranks the points by
-  J = |F_peak / 0.76 - 1| + |d / 0.0107 - 1|
-(F_peak: peak_force_true_sensors_any_axis, the largest axis of the true force on the sensors;
-d: disp_3d_from_detect, the 3-D displacement from the detection: the quantities report.md compares) and prints the
-best points. It changes nothing: the shipped human keeps the sourced defaults of ForearmConfig
-(docs/models.md); a reproduction that uses calibrated values declares them itself.
+"""Runs the protocol's calibration grid on its own and prints the best points.
+Runs `refshape sweep scenarios/paper/calibrate_forearm.yaml`, then ranks the points by the protocol's
+objective (scenarios/paper/protocol.yaml, docs/protocol.md "Calibration"), sum_sq_log_error:
+  J = ln(F / 0.76)^2 + ln(d / 0.0107)^2
+(F: peak_force_measured_any_axis, the largest axis of the measured force; d: disp_3d_from_detect, the
+3-D displacement from the detection: the primary readings of the two calibration targets). It changes
+nothing: the shipped human keeps the sourced defaults of ForearmConfig (docs/models.md); `refshape
+reproduce` runs the same grid as its calibration stage and sets the chosen point in fig6_human.
 Usage: calibrate_forearm.py [REFSHAPE_BINARY] [OUT_DIR]"""
 import csv
+import math
 import os
 import subprocess
 import sys
@@ -22,11 +24,11 @@ scored = []
 for r in rows:
     if r["status"] != "ok":
         continue
-    f = float(r["peak_force_true_sensors_any_axis"])
+    f = float(r["peak_force_measured_any_axis"])
     d = float(r["disp_3d_from_detect"])
-    scored.append((abs(f / 0.76 - 1) + abs(d / 0.0107 - 1), f, d, r))
-scored.sort(key=lambda s: s[0])
-print("rank  J      F_peak[N]  disp[m]   mount_k  skin_k  skin_c")
+    scored.append((math.log(f / 0.76) ** 2 + math.log(d / 0.0107) ** 2, f, d, r))
+scored.sort(key=lambda s: s[0])  # stable: the first in index order on a tie, as the protocol
+axes = [k for k in rows[0] if k.startswith("obstacle.")]  # the grid's parameters (summary.csv columns)
+print("rank  J      F[N]   disp[m]  " + "  ".join(a.split(".")[-1] for a in axes))
 for i, (j, f, d, r) in enumerate(scored[:8]):
-    print("%-5d %-6.3f %-10.3f %-9.4f %-8s %-7s %s" % (i + 1, j, f, d, r["obstacle.forearm.mount_stiffness"],
-                                                     r["obstacle.forearm.skin_stiffness"], r["obstacle.forearm.skin_damping"]))
+    print("%-5d %-6.3f %-6.3f %-8.4f " % (i + 1, j, f, d) + "  ".join("%.4g" % float(r[a]) for a in axes))
