@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "refshape/io/input_error.h"
 #include "sweep_test_util.h"
@@ -568,6 +572,61 @@ TEST_F(SweepSpecTest, BadCasesAndReplicatesAreRefusedNamingTheLineKeyValueAndWha
   // Neither cases nor axes.
   EXPECT_NE(ErrorOf(dir_, "base: base.yaml\nreplicates: 2\n").find("key 'axes': value '' is missing"),
             std::string::npos);
+}
+
+// The shipped sweeps of the reproduction protocol (scenarios/paper/, docs/protocol.md): the paper's
+// k = ko = 50 on every grid, strictly inside the Pareto grid and Fig. 4's (a knee at the grid's edge
+// says nothing; Fig. 5's ko axis may end at 50, all of its plateau from 20 on being saturated),
+// every value valid for its key (ValidateAxes throws on the first bad one), and the
+// calibration's parameters inside the ranges their sources give (docs/models.md "Human forearm
+// proxy"), never widened to reach the paper's numbers.
+std::vector<double> AxisValues(const SweepSpec& s, const std::string& key) {
+  for (const SweepAxis& a : s.axes)
+    if (a.key == key) {
+      std::vector<double> v;
+      for (const std::string& t : a.values) v.push_back(std::stod(t));
+      return v;
+    }
+  ADD_FAILURE() << s.file << ": no axis " << key;
+  return {};
+}
+
+void ExpectFiftyOnTheGrid(const SweepSpec& s, const std::string& key, bool strictly_inside) {
+  const std::vector<double> v = AxisValues(s, key);
+  ASSERT_FALSE(v.empty()) << key;
+  EXPECT_NE(std::find(v.begin(), v.end(), 50.0), v.end()) << s.file << " " << key;
+  EXPECT_LT(*std::min_element(v.begin(), v.end()), 50.0) << s.file << " " << key;
+  if (strictly_inside) EXPECT_GT(*std::max_element(v.begin(), v.end()), 50.0) << s.file << " " << key;
+}
+
+TEST(ShippedPaperSweeps, KeepThePapersPointInsideAndTheCalibrationInsideItsSourcedRanges) {
+  const fs::path dir = fs::path(REFSHAPE_SOURCE_DIR) / "scenarios" / "paper";
+  for (const char* f : {"fig4_k.yaml", "fig5_ko.yaml", "fig6_human.yaml", "pareto.yaml",
+                        "calibrate_forearm.yaml", "strategies.yaml"})
+    EXPECT_NO_THROW(ValidateAxes(LoadSweepSpec(dir / f))) << f;
+  ExpectFiftyOnTheGrid(LoadSweepSpec(dir / "fig4_k.yaml"), "strategy.shaper.k", true);
+  ExpectFiftyOnTheGrid(LoadSweepSpec(dir / "fig5_ko.yaml"), "strategy.shaper.ko", false);
+  const SweepSpec pareto = LoadSweepSpec(dir / "pareto.yaml");
+  ExpectFiftyOnTheGrid(pareto, "strategy.shaper.k", true);
+  ExpectFiftyOnTheGrid(pareto, "strategy.shaper.ko", true);
+
+  // docs/models.md: skin_stiffness 25-250 N/m, skin_damping 1-20 N*s/m, skin_stiffening 0.5-2.
+  const std::vector<std::tuple<std::string, double, double>> ranges = {
+      {"obstacle.forearm.skin_stiffness", 25.0, 250.0},
+      {"obstacle.forearm.skin_damping", 1.0, 20.0},
+      {"obstacle.forearm.skin_stiffening", 0.5, 2.0}};
+  const SweepSpec cal = LoadSweepSpec(dir / "calibrate_forearm.yaml");
+  EXPECT_EQ(cal.axes.size(), ranges.size());
+  for (const auto& [key, low, high] : ranges)
+    for (double v : AxisValues(cal, key)) {
+      EXPECT_GE(v, low * (1 - 1e-12)) << key;
+      EXPECT_LE(v, high * (1 + 1e-12)) << key;
+    }
+  // The calibration is the 0.1 m/s contact only: the 0.3 m/s runs stay predictions.
+  bool at_0_1 = false;
+  for (const sim::Override& o : cal.set)
+    at_0_1 |= o.path == "trajectory.contact_velocity" && o.value == "0.1";
+  EXPECT_TRUE(at_0_1);
 }
 
 }  // namespace
