@@ -4,6 +4,8 @@
 //   a sweep (has `base`): every point expanded and resolved (each a full scenario check), then the
 //                         first point run for 0.2 s
 //   shaper parameters:    `refshape shape --params F` on the shipped force log
+//   the reproduction protocol (has `stages`, scenarios/paper/protocol.yaml): every stage's and the
+//                         calibration's sweep file exists beside it and is one of the sweeps above
 // and the run folder it writes must verify against its manifest. A file that is none of these fails.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -30,11 +32,12 @@ std::vector<std::string> ShippedYamlFiles() {
   return files;
 }
 
-enum class Kind { kScenario, kSweep, kShaperParams };
+enum class Kind { kScenario, kSweep, kShaperParams, kProtocol };
 
 Kind KindOf(const std::string& file) {
   const YAML::Node root = YAML::LoadFile(file);
   if (root["base"]) return Kind::kSweep;
+  if (root["stages"]) return Kind::kProtocol;
   if (root["fth"] && root["k"] && !root["strategy"]) return Kind::kShaperParams;
   return Kind::kScenario;
 }
@@ -66,6 +69,19 @@ TEST_P(ShippedScenarioFile, ValidatesAndRunsForAFifthOfASecond) {
       ASSERT_EQ(resolved.size(), points.size());
       dir.Write("point0.yaml", resolved.front());
       ExpectRunsBriefly((dir / "point0.yaml").string(), dir);
+      break;
+    }
+    case Kind::kProtocol: {
+      const YAML::Node root = YAML::LoadFile(file);
+      std::vector<std::string> sweeps;
+      for (const YAML::Node& stage : root["stages"]) sweeps.push_back(stage["sweep"].as<std::string>());
+      ASSERT_FALSE(sweeps.empty());
+      if (root["calibration"]) sweeps.push_back(root["calibration"]["sweep"].as<std::string>());
+      for (const std::string& s : sweeps) {
+        const fs::path sweep = fs::path(file).parent_path() / s;
+        ASSERT_TRUE(fs::is_regular_file(sweep)) << sweep;
+        EXPECT_EQ(KindOf(sweep.string()), Kind::kSweep) << sweep;
+      }
       break;
     }
     case Kind::kShaperParams: {

@@ -149,7 +149,8 @@ std::string LoadError(const fs::path& file, const std::vector<Override>& o) {
   return "no error";
 }
 
-// The shipped files: scenarios (a sweep has `base:`, a shaper params file `fth:`).
+// The shipped files: scenarios (a sweep has `base:`, a shaper params file `fth:`, the reproduction
+// protocol `stages:`).
 struct ShippedFiles {
   std::vector<fs::path> scenarios, params;
 };
@@ -159,7 +160,7 @@ ShippedFiles Shipped() {
   for (const auto& entry : fs::recursive_directory_iterator(kScenarios)) {
     if (entry.path().extension() != ".yaml") continue;
     const YAML::Node root = io::LoadYamlFile(entry.path());
-    if (root["base"]) continue;
+    if (root["base"] || root["stages"]) continue;  // a sweep, or the reproduction protocol
     (root["fth"] ? out.params : out.scenarios).push_back(entry.path());
   }
   return out;
