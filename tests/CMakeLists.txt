@@ -122,6 +122,16 @@ refshape_add_test(reproduce_tests
 target_include_directories(reproduce_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_dependencies(reproduce_tests refshape)
 
+# The claims of `refshape reproduce` (issue 13): every rule on synthetic stage folders, claims.json,
+# report.md and the README's reproduction summary (its block must be what docs/reproduction/claims.json
+# gives; readme_summary rewrites it: scripts/update_readme_summary.sh).
+refshape_add_test(claims_tests
+  SOURCES experiments/claims_test.cc
+  LIBS refshape::experiments yaml-cpp)
+add_executable(readme_summary experiments/readme_summary_tool.cc)
+target_link_libraries(readme_summary PRIVATE refshape::experiments refshape::warnings)
+set_target_properties(readme_summary PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+
 # `refshape plot` and `refshape compare`: their pieces, and the commands on real runs and a sweep.
 refshape_add_test(analysis_tests
   SOURCES experiments/analysis_test.cc cli/analysis_cli_test.cc cli/cli_test_util.cc

@@ -1,12 +1,13 @@
-// The paper-reproduction report (`refshape reproduce`): reads the suite's sweep summaries and the
-// human-contact runs, writes the figure data (CSV), evaluates every claim of the paper against our
-// numbers (PASS/FAIL with the measure used) and writes report.md.
+// The paper-reproduction report (`refshape reproduce`): what the claims (claims.h), the figure data
+// (figure_data.h) and report.md share: the inputs of the report and the Pareto front.
 #pragma once
 
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "reproduce/protocol.h"
 
 namespace refshape::experiments {
 
@@ -23,16 +24,9 @@ struct ParetoPoint {
 // [0, 1] over the front. -1 if there is no front.
 int MarkParetoFront(std::vector<ParetoPoint>& points);
 
-struct Claim {
-  std::string figure;    // "Fig. 4", ...
-  std::string claim;     // the paper's words
-  std::string ours;      // our value(s)
-  std::string measure;   // how it was computed
-  bool pass = false;
-};
-
 struct ReportInputs {
-  std::filesystem::path out;  // the reproduce folder (holds fig4/, fig5/, fig6/, strategies/, pareto/)
+  std::filesystem::path out;  // the reproduce folder (its layout: protocol.h)
+  ProtocolScope scope = ProtocolScope::kDefault;  // which band unknowns were run (claims.h)
   std::string tool_version;
   double wall_time = 0.0;
   std::vector<std::pair<std::string, double>> stage_times;  // name, seconds
@@ -41,19 +35,7 @@ struct ReportInputs {
   std::function<void(const std::string&)> note;
 };
 
-struct ReportData {
-  std::vector<Claim> claims;
-  std::string strategy_table;  // markdown
-  std::string iso_table;       // markdown: the human-contact runs against ISO/TS 15066
-  std::string displacement_table;  // markdown: every displacement reading of the human-contact runs
-};
-
-// Writes fig4.csv, fig5.csv, fig6_<v>.csv, strategies.csv and pareto.csv in `out` (the figures'
-// data; their columns carry the sweep summaries' names: metrics as schema.h names them, axes by their
-// key paths) and metrics_schema.json (the metrics' units, labels and meanings: schema.h's
-// MetricSchemaJson), and evaluates the claims from them.
-ReportData WriteFigureData(const ReportInputs& in);
-// Writes report.md from the claims, the strategy table and in.wall_time / in.stage_times.
-void WriteReportMarkdown(const ReportInputs& in, const ReportData& data);
+// WriteReportMarkdown (report.md, generated from the claims) is declared in claims.h, beside the
+// claims it is made from; the figure data is figure_data.h's.
 
 }  // namespace refshape::experiments

@@ -20,6 +20,7 @@
 #include "refshape/run_folder/manifest.h"
 #include "refshape/sim/scenario.h"
 #include "analysis/plot_python.h"
+#include "reproduce/claims.h"
 #include "reproduce/report.h"
 #include "sweep/child_process.h"
 #include "sweep/sweep_command.h"
@@ -207,9 +208,11 @@ int Reproduce(const ReproduceOptions& a) {
   }
 
   const auto tr = Clock::now();
-  const ReportData results = WriteFigureData(report);
-  int passed = 0;
-  for (const Claim& c : results.claims) passed += c.pass ? 1 : 0;
+  // The claims (claims.h) of the protocol; until LoadProtocol (protocol.cc) and WriteFigureData
+  // (figure_data.h) are wired in here, the protocol is empty and no figure data is written.
+  const Protocol protocol;
+  const std::vector<ClaimResult> claims = EvaluateClaims(protocol, report);
+  WriteClaimsJson(claims, report);
 
   // Figures from the CSVs (the CSVs stay, so users can restyle).
   const std::string py = FindPlotPython();
@@ -235,9 +238,9 @@ int Reproduce(const ReproduceOptions& a) {
   }
   // report.md last, with the complete timing breakdown.
   report.wall_time = Since(t0);
-  WriteReportMarkdown(report, results);
-  std::fprintf(stderr, "refshape reproduce: %d of %zu claims PASS; %.1f s; report: %s\n", passed,
-               results.claims.size(), report.wall_time, (out / "report.md").c_str());
+  WriteReportMarkdown(report, protocol, claims);
+  std::fprintf(stderr, "refshape reproduce: %s; %.1f s; report: %s\n", HeadlineCount(claims).Text().c_str(),
+               report.wall_time, (out / "report.md").c_str());
   return any_failed ? 1 : 0;
 }
 
