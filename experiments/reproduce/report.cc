@@ -356,10 +356,11 @@ void WriteReportMarkdown(const ReportInputs& in, const Protocol& protocol, const
   md << "# refshape reproduce: the paper's claims against the simulation\n\n"
      << "refshape " << in.tool_version << "; **" << h.Text() << "**; calibration targets are fitted and "
      << "listed apart, never counted. Scope: " << (in.scope == ProtocolScope::kFull ? "full" : "default")
-     << "; wall time " << F(in.wall_time, "%.1f") << " s (";
+     << "; wall time " << F(in.wall_time, "%.1f") << " s";
   for (std::size_t i = 0; i < in.stage_times.size(); ++i)
-    md << (i ? ", " : "") << in.stage_times[i].first << " " << F(in.stage_times[i].second, "%.1f") << " s";
-  md << "). Every number of the claims below is in claims.json beside this file; the protocol ("
+    md << (i ? ", " : " (") << in.stage_times[i].first << " " << F(in.stage_times[i].second, "%.1f") << " s"
+       << (i + 1 == in.stage_times.size() ? ")" : "");
+  md << ". Every number of the claims below is in claims.json beside this file; the protocol ("
      << protocol.file.filename().string() << ", docs/protocol.md) declared every reading, tolerance and band "
         "before anything ran.\n\n"
      << "How to read the tables: one row per claim and reading, the primary reading (argued from the paper's "
