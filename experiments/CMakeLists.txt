@@ -11,6 +11,7 @@ add_library(refshape_experiments
   sweep/sweep_command.cc
   sweep/slurm_engine.cc
   reproduce/report.cc
+  reproduce/figure_data.cc
   reproduce/reproduce.cc
   analysis/run_set.cc
   analysis/compare.cc

@@ -122,6 +122,11 @@ refshape_add_test(reproduce_tests
 target_include_directories(reproduce_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_dependencies(reproduce_tests refshape)
 
+# The figure data of `refshape reproduce` (experiments/reproduce/figure_data.h) on synthetic folders.
+refshape_add_test(figure_data_tests
+  SOURCES experiments/figure_data_test.cc
+  LIBS refshape::experiments)
+
 # `refshape plot` and `refshape compare`: their pieces, and the commands on real runs and a sweep.
 refshape_add_test(analysis_tests
   SOURCES experiments/analysis_test.cc cli/analysis_cli_test.cc cli/cli_test_util.cc
