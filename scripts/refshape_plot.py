@@ -120,6 +120,94 @@ def draw_traces(ax, traces, x_label, y_label):
     ax.grid(True, alpha=0.3)
 
 
+def _nan(v):
+    return float("nan") if v is None else v
+
+
+def draw_means(ax, series, x_label, y_label, log_x=False, band_label="shaded: band over the declared unknowns"):
+    """Means with 95 % error bars and a shaded band: [{"label", "x", "y", "low", "high", "band_low",
+    "band_high", and optionally "style", "color"}] (lists; nan where a value is absent: no bar, no
+    band there). The first band drawn carries `band_label` in the legend."""
+    labelled = False
+    for i, s in enumerate(series):
+        color = s.get("color", "C%d" % (i % 10))
+        x = s["x"]
+        y = [_nan(v) for v in s["y"]]
+        bl = [_nan(v) for v in s.get("band_low", [None] * len(x))]
+        bh = [_nan(v) for v in s.get("band_high", [None] * len(x))]
+        # The band where it ran: shaded between neighbouring points that have it, a translucent bar
+        # at a point whose neighbours have none (a band over the ends of a sweep only).
+        has = [math.isfinite(a) and math.isfinite(b) for a, b in zip(bl, bh)]
+        for j in range(len(x)):
+            if not has[j]:
+                continue
+            lab = None if labelled else band_label
+            if j + 1 < len(x) and has[j + 1]:
+                ax.fill_between(x[j:j + 2], bl[j:j + 2], bh[j:j + 2], color=color, alpha=0.18, lw=0, label=lab)
+            elif not (j > 0 and has[j - 1]):
+                ax.vlines(x[j], bl[j], bh[j], color=color, alpha=0.25, lw=9, label=lab)
+            else:
+                continue
+            labelled = True
+        lo = [yy - _nan(v) if math.isfinite(_nan(v)) else float("nan") for yy, v in zip(y, s.get("low", [None] * len(x)))]
+        hi = [_nan(v) - yy if math.isfinite(_nan(v)) else float("nan") for yy, v in zip(y, s.get("high", [None] * len(x)))]
+        if any(math.isfinite(v) for v in lo + hi):
+            lo = [v if math.isfinite(v) else 0.0 for v in lo]  # no interval there: no bar
+            hi = [v if math.isfinite(v) else 0.0 for v in hi]
+            ax.errorbar(x, y, yerr=[lo, hi], fmt=s.get("style", "o-"), color=color, capsize=3, ms=4, lw=1.2,
+                        label=s.get("label"))
+        else:
+            ax.plot(x, y, s.get("style", "o-"), color=color, ms=4, lw=1.2, label=s.get("label"))
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def _bulk_limit(values, factor=4.0):
+    """The upper limit of an axis that shows the bulk of `values` (>= 0) when a few lie far out
+    (beyond `factor` times the upper quartile; at most a quarter of the points): (limit, True);
+    else (None, False)."""
+    finite = sorted(v for v in values if math.isfinite(v) and v >= 0)
+    if len(finite) < 4:
+        return None, False
+    q = finite[(3 * len(finite)) // 4]
+    inside = [v for v in finite if v <= factor * q]
+    if q <= 0 or len(inside) == len(finite) or len(finite) - len(inside) > len(finite) // 4:
+        return None, False
+    return 1.15 * max(inside), True
+
+
+def draw_points(ax, points, x_label, y_label, cut_x=True, cut_y=False, units=("", "")):
+    """A scatter on linear axes from 0: [{"x", "y", "color", "marker", "name"}]. On an axis with
+    cut_x / cut_y, the few points far out (_bulk_limit) are drawn at the axis' edge as an arrow head
+    with their name and values written beside them, so that the bulk stays readable without a log
+    scale (`units`: written after the values, e.g. ("mm", "N"))."""
+    x_lim, x_cut = _bulk_limit([p["x"] for p in points]) if cut_x else (None, False)
+    y_lim, y_cut = _bulk_limit([p["y"] for p in points]) if cut_y else (None, False)
+    for p in points:
+        x, y = p["x"], p["y"]
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        out_x = x_cut and x > x_lim
+        out_y = y_cut and y > y_lim
+        if out_x or out_y:
+            xe = 0.97 * x_lim if out_x else x
+            ye = 0.97 * y_lim if out_y else y
+            ax.plot(xe, ye, ">" if out_x else "^", color=p["color"], ms=9, mec="k", mew=0.5)
+            ax.annotate("%s: %.4g %s, %.4g %s (off scale)" % (p.get("name", ""), x, units[0], y, units[1]), (xe, ye),
+                        fontsize=7,
+                        xytext=(-6, 6), textcoords="offset points", ha="right")
+        else:
+            ax.plot(x, y, p.get("marker", "o"), color=p["color"], ms=7, mec="k", mew=0.5)
+    ax.set_xlim(left=0, right=x_lim)
+    ax.set_ylim(bottom=0, top=y_lim)
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
+    ax.grid(True, alpha=0.3)
+
+
 def draw_heatmap(fig, ax, values, x_ticks, y_ticks, x_label, y_label, label):
     """A grid of values (rows = y ticks) with a colour bar; cells without a value stay blank."""
     import numpy as np

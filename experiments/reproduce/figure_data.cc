@@ -314,7 +314,8 @@ void WriteTraces(const Sweep& nominal, std::size_t row, const ReportInputs& in, 
          "disp_3d_from_detect", "disp_normal_from_detect", "disp_normal_from_touch", "disp_lateral_from_detect",
          "penetration"});
   for (std::size_t i = 0; i < n && ic < n; ++i) {
-    const double since = ts.data[0][i] - tc;
+    // To the microsecond the time series has (t is written with 6 decimals): no floating noise.
+    const double since = std::round((ts.data[0][i] - tc) * 1e6) / 1e6;
     if (since < -0.1 - 1e-9 || since > 1.0 + 1e-9) continue;
     const Eigen::Vector3d f(ts.data[1][i], ts.data[2][i], ts.data[3][i]);
     const Eigen::Vector3d ft(ts.data[4][i], ts.data[5][i], ts.data[6][i]);
