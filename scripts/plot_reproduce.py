@@ -16,7 +16,8 @@ What each figure shows:
   strategies   force against displacement per obstacle (linear axes; colour = strategy, marker =
                speed; a point far out is drawn at the edge with its values written)
   pareto       the (k, ko) grid in the (displacement, force) plane: colour = k, marker size = ko,
-               lines of equal k, the front, the knee and the paper's (50, 50)
+               lines of equal k, the front, the knee (and whether it is on the grid's edge), the
+               paper's (50, 50), 95 % error bars where the grid has replicates
 """
 import glob
 import json
@@ -220,7 +221,7 @@ def fig6(out):
                 a.axhline(1000 * m, color="C0", lw=1, ls=":",
                           label="our maximum, mean over seeds %.3g mm" % (1000 * m) +
                           (" [%.3g, %.3g]" % (1000 * ml, 1000 * mh) if math.isfinite(ml) else ""))
-        a.set_title("%g m/s: the claim compares %s" % (v, label(disp["metric"]) if disp else "-"), fontsize=10)
+        a.set_title("%g m/s: the claim compares %s" % (v, label(disp["metric"], "") if disp else "-"), fontsize=10)
         a.legend(fontsize=7)
     fig.suptitle("Fig. 6: human forearm contact, k = ko = 50 (first replicate's run)")
     save(fig, out, "fig6")
@@ -281,6 +282,15 @@ def pareto(out):
     for kv in sorted(set(x for x in k if math.isfinite(x))):  # lines of equal k, through ko
         sel = sorted((ko[i], d[i], f[i]) for i in range(len(rows)) if k[i] == kv)
         a.plot([s[1] for s in sel], [s[2] for s in sel], "-", color="grey", lw=0.5, alpha=0.6)
+    # The 95 % intervals over seeds, where the grid has replicates.
+    def half(col, i, scale, mean):
+        lo, hi = scale * num(rows[i].get(col + "_ci95_low")), scale * num(rows[i].get(col + "_ci95_high"))
+        return (mean - lo, hi - mean) if math.isfinite(lo) and math.isfinite(hi) else (0.0, 0.0)
+    xe = [half(dm, i, 1000.0, d[i]) for i in range(len(rows))]
+    ye = [half(fm, i, 1.0, f[i]) for i in range(len(rows))]
+    if any(e != (0.0, 0.0) for e in xe + ye):
+        a.errorbar(d, f, xerr=[[e[0] for e in xe], [e[1] for e in xe]], yerr=[[e[0] for e in ye], [e[1] for e in ye]],
+                   fmt="none", ecolor="grey", elinewidth=0.6, alpha=0.7, zorder=1)
     sc = a.scatter(d, f, c=[math.log10(x) if x > 0 else float("nan") for x in k], cmap="viridis",
                    s=[size.get(x, 18) for x in ko], edgecolors="k", linewidths=0.4, zorder=3)
     fig.colorbar(sc, label="log10 k [N s/m]")
