@@ -12,6 +12,7 @@ add_library(refshape_experiments
   sweep/slurm_engine.cc
   reproduce/claims.cc
   reproduce/report.cc
+  reproduce/figure_data.cc
   reproduce/reproduce.cc
   analysis/run_set.cc
   analysis/compare.cc

@@ -132,6 +132,11 @@ add_executable(readme_summary experiments/readme_summary_tool.cc)
 target_link_libraries(readme_summary PRIVATE refshape::experiments refshape::warnings)
 set_target_properties(readme_summary PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 
+# The figure data of `refshape reproduce` (experiments/reproduce/figure_data.h) on synthetic folders.
+refshape_add_test(figure_data_tests
+  SOURCES experiments/figure_data_test.cc
+  LIBS refshape::experiments)
+
 # `refshape plot` and `refshape compare`: their pieces, and the commands on real runs and a sweep.
 refshape_add_test(analysis_tests
   SOURCES experiments/analysis_test.cc cli/analysis_cli_test.cc cli/cli_test_util.cc
