@@ -10,6 +10,7 @@ add_library(refshape_experiments
   sweep/folder_lock.cc
   sweep/sweep_command.cc
   sweep/slurm_engine.cc
+  reproduce/protocol.cc
   reproduce/report.cc
   reproduce/reproduce.cc
   analysis/run_set.cc

@@ -1,0 +1,253 @@
+// LoadProtocol (experiments/reproduce/protocol.h): the shipped protocol loads, and every kind of bad
+// input is one io::InputError naming the protocol file, the line, the key and the value.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "refshape/io/input_error.h"
+#include "reproduce/protocol.h"
+#include "cli_test_util.h"
+
+namespace refshape::experiments {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(Protocol, TheShippedProtocolLoads) {
+  const fs::path file = fs::path(REFSHAPE_SOURCE_DIR) / "scenarios" / "paper" / "protocol.yaml";
+  const Protocol p = LoadProtocol(file);
+  ASSERT_FALSE(p.stages.empty());
+  ASSERT_TRUE(p.calibration.has_value());
+  EXPECT_FALSE(p.calibration->targets.empty());
+  for (const std::string& t : p.calibration->targets) {
+    ASSERT_NE(p.FindClaim(t), nullptr) << t;
+    EXPECT_EQ(p.FindClaim(t)->role, ClaimRole::kCalibration) << t;
+  }
+  for (const ProtocolStage& s : p.stages) {
+    EXPECT_TRUE(s.sweep.is_absolute()) << s.name;
+    EXPECT_TRUE(fs::is_regular_file(s.sweep)) << s.name;
+    EXPECT_GE(s.full_replicates, s.replicates) << s.name;
+  }
+  for (const ProtocolClaim& c : p.claims) {
+    int primaries = 0;
+    for (const Reading& r : c.readings) primaries += r.primary ? 1 : 0;
+    EXPECT_EQ(primaries, 1) << c.id;
+    EXPECT_NE(p.FindStage(c.stage), nullptr) << c.id;
+    EXPECT_EQ(c.role == ClaimRole::kTrend, !c.paper.has_value()) << c.id;
+  }
+  EXPECT_STREQ(ClaimRoleName(ClaimRole::kCalibration), "calibration");
+  EXPECT_STREQ(ClaimRoleName(ClaimRole::kPrediction), "prediction");
+  EXPECT_STREQ(ClaimRoleName(ClaimRole::kTrend), "trend");
+}
+
+// A small valid protocol (line numbers matter: the table below names them).
+const char* const kValid =
+    "stages:\n"                                                   // 1
+    "  - name: wood\n"                                            // 2
+    "    sweep: wood.yaml\n"                                      // 3
+    "    replicates: 2\n"                                         // 4
+    "    full_replicates: 3\n"                                    // 5
+    "    band:\n"                                                 // 6
+    "      strategy.shaper.k: [5]\n"                              // 7
+    "  - name: human\n"                                           // 8
+    "    sweep: human.yaml\n"                                     // 9
+    "    calibrated: true\n"                                      // 10
+    "calibration:\n"                                              // 11
+    "  sweep: cal.yaml\n"                                         // 12
+    "  targets: [h.force]\n"                                      // 13
+    "  applies_to: [human]\n"                                     // 14
+    "unknowns:\n"                                                 // 15
+    "  - name: delay\n"                                           // 16
+    "    key: sensor.delay\n"                                     // 17
+    "    nominal: 0.005\n"                                        // 18
+    "    low: 0.0\n"                                              // 19
+    "    high: 0.03\n"                                            // 20
+    "    stages: [wood]\n"                                        // 21
+    "    source: \"an estimate\"\n"                               // 22
+    "claims:\n"                                                   // 23
+    "  - id: w.trend\n"                                           // 24
+    "    figure: \"Fig. 4\"\n"                                    // 25
+    "    claim: \"reducing k\"\n"                                 // 26
+    "    quantity: \"force\"\n"                                   // 27
+    "    role: trend\n"                                           // 28
+    "    stage: wood\n"                                           // 29
+    "    where: {trajectory.contact_velocity: 0.1}\n"             // 30
+    "    trend: {axis: strategy.shaper.k, low_end: [5], plateau: [50], direction: 1}\n"  // 31
+    "    readings:\n"                                             // 32
+    "      - metric: peak_force_measured\n"                       // 33
+    "        primary: true\n"                                     // 34
+    "        argument: \"the norm\"\n"                            // 35
+    "  - id: h.force\n"                                           // 36
+    "    figure: \"Fig. 6\"\n"                                    // 37
+    "    claim: \"0.76N\"\n"                                      // 38
+    "    quantity: \"force\"\n"                                   // 39
+    "    role: calibration\n"                                     // 40
+    "    stage: human\n"                                          // 41
+    "    where: {trajectory.contact_velocity: 0.1}\n"             // 42
+    "    paper: 0.76\n"                                           // 43
+    "    tolerance: 0.15\n"                                       // 44
+    "    readings:\n"                                             // 45
+    "      - metric: peak_force_measured_any_axis\n"              // 46
+    "        primary: true\n"                                     // 47
+    "        argument: \"in any direction\"\n"                    // 48
+    "      - metric: disp_3d_from_detect\n";                      // 49
+
+class ProtocolFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string src = REFSHAPE_SOURCE_DIR;
+    std::ofstream(dir_.path() / "wood.yaml")
+        << "base: " << src << "/scenarios/wood_contact.yaml\n"
+        << "axes:\n  - {key: trajectory.contact_velocity, values: [0.1, 0.2]}\n"
+           "  - {key: strategy.shaper.k, values: [5, 50]}\n";
+    std::ofstream(dir_.path() / "human.yaml")
+        << "base: " << src << "/scenarios/human_contact.yaml\n"
+        << "axes:\n  - {key: trajectory.contact_velocity, values: [0.1, 0.3]}\n";
+    std::ofstream(dir_.path() / "cal.yaml")
+        << "base: " << src << "/scenarios/human_contact.yaml\n"
+        << "set: {trajectory.contact_velocity: 0.1}\n"
+           "axes:\n  - {key: obstacle.forearm.skin_stiffness, values: [100, 200]}\n";
+    std::ofstream(dir_.path() / "cases.yaml")
+        << "base: " << src << "/scenarios/wood_contact.yaml\n"
+        << "cases: {a: {strategy.shaper.k: 5}}\naxes:\n  - {key: trajectory.contact_velocity, values: [0.1]}\n";
+  }
+  // LoadProtocol of `text`; the message of its InputError, or "" if it loaded.
+  std::string Load(const std::string& text) {
+    std::ofstream(file()) << text;
+    try {
+      LoadProtocol(file());
+    } catch (const io::InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path file() const { return dir_.path() / "protocol.yaml"; }
+  refshape::testing::ScratchDir dir_{"protocol"};
+};
+
+TEST_F(ProtocolFile, TheSmallProtocolLoadsWithEveryField) {
+  ASSERT_EQ(Load(kValid), "");
+  const Protocol p = LoadProtocol(file());
+  ASSERT_EQ(p.stages.size(), 2u);
+  EXPECT_EQ(p.stages[0].replicates, 2);
+  EXPECT_EQ(p.stages[0].full_replicates, 3);
+  ASSERT_TRUE(p.stages[0].band);
+  ASSERT_EQ(p.stages[0].band_axes.size(), 1u);
+  EXPECT_EQ(p.stages[0].band_axes[0].first, "strategy.shaper.k");
+  EXPECT_EQ(p.stages[0].band_axes[0].second, std::vector<double>{5});
+  EXPECT_FALSE(p.stages[1].band);
+  EXPECT_TRUE(p.stages[1].calibrated);
+  EXPECT_EQ(p.stages[1].sweep, fs::absolute(dir_.path() / "human.yaml").lexically_normal());
+  ASSERT_EQ(p.unknowns.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.unknowns[0].high, 0.03);
+  EXPECT_TRUE(p.unknowns[0].in_default);
+  ASSERT_EQ(p.claims.size(), 2u);
+  ASSERT_TRUE(p.claims[0].trend.has_value());
+  EXPECT_EQ(p.claims[0].trend->direction, 1);
+  EXPECT_EQ(p.claims[1].role, ClaimRole::kCalibration);
+  EXPECT_DOUBLE_EQ(*p.claims[1].paper, 0.76);
+  ASSERT_EQ(p.claims[1].readings.size(), 2u);
+  EXPECT_TRUE(p.claims[1].readings[0].primary);
+  EXPECT_FALSE(p.claims[1].readings[1].primary);
+}
+
+struct BadInput {
+  const char* what;     // the check
+  const char* find;     // replaced in kValid ...
+  const char* replace;  // ... by this
+  const char* message;  // expected in the message, after "protocol.yaml:LINE: "
+  int line;
+};
+
+TEST_F(ProtocolFile, EachKindOfBadInputIsOneLineNamingLineKeyAndValue) {
+  const BadInput cases[] = {
+      {"unknown key", "    replicates: 2\n", "    replicates: 2\n    replicate: 3\n",
+       "replicate", 5},
+      {"missing sweep file", "sweep: wood.yaml", "sweep: nowhere.yaml",
+       "key 'stages[0].sweep': value 'nowhere.yaml' does not name an existing file", 3},
+      {"stage name twice", "name: human", "name: wood", "value 'wood' is given twice", 8},
+      {"stage's sweep has cases", "sweep: wood.yaml", "sweep: cases.yaml", "has its own cases or replicates", 3},
+      {"full_replicates below replicates", "full_replicates: 3", "full_replicates: 1",
+       "key 'stages[0].full_replicates': value '1' is less than replicates", 5},
+      {"band axis not swept", "strategy.shaper.k: [5]", "strategy.shaper.ko: [5]",
+       "key 'stages[0].band.strategy.shaper.ko': value 'strategy.shaper.ko' is not an axis of stage 'wood'", 7},
+      {"band value not an axis value", "strategy.shaper.k: [5]", "strategy.shaper.k: [7]",
+       "key 'stages[0].band.strategy.shaper.k': value '7' is not a value stage 'wood' runs; allowed: one of "
+       "the values of axis 'strategy.shaper.k': 5, 50",
+       7},
+      {"claim names an unknown stage", "    stage: wood\n", "    stage: steel\n",
+       "key 'claims[0].stage': value 'steel' is not a stage of the protocol; allowed: one of wood, human", 29},
+      {"claim's where names an axis its stage does not sweep", "    where: {trajectory.contact_velocity: 0.1}\n    trend",
+       "    where: {strategy.shaper.ko: 0.1}\n    trend",
+       "key 'claims[0].where.strategy.shaper.ko': value 'strategy.shaper.ko' is not an axis of stage 'wood'", 30},
+      {"where value not an axis value", "    where: {trajectory.contact_velocity: 0.1}\n    paper",
+       "    where: {trajectory.contact_velocity: 0.2}\n    paper",
+       "key 'claims[1].where.trajectory.contact_velocity': value '0.20000000000000001' is not a value stage "
+       "'human' runs",
+       42},
+      {"value claim leaves an axis free", "    where: {trajectory.contact_velocity: 0.1}\n    paper",
+       "    where: {}\n    paper", "does not fix axis 'trajectory.contact_velocity' of stage 'human'", 42},
+      {"trend low_end not an axis value", "low_end: [5]", "low_end: [6]",
+       "key 'claims[0].trend.low_end': value '6' is not a value stage 'wood' runs", 31},
+      {"no primary reading", "        primary: true\n        argument: \"the norm\"\n", "",
+       "key 'claims[0].readings': value '' has no primary reading", 33},
+      {"two primary readings", "      - metric: disp_3d_from_detect\n",
+       "      - metric: disp_3d_from_detect\n        primary: true\n        argument: \"x\"\n",
+       "key 'claims[1].readings[1].primary': value 'true' is a second primary reading", 50},
+      {"metric unknown to the schema", "metric: peak_force_measured\n", "metric: peak_force\n",
+       "key 'claims[0].readings[0].metric': value 'peak_force' is not a metric", 33},
+      {"value claim without a tolerance", "    tolerance: 0.15\n", "",
+       "key 'claims[1].tolerance': value '' is missing", 36},
+      {"value claim without the paper's number", "    paper: 0.76\n", "",
+       "key 'claims[1].paper': value '' is missing", 36},
+      {"trend claim with a paper number", "    role: trend\n", "    role: trend\n    paper: 3\n",
+       "key 'claims[0].paper': value '3' is given for a trend claim", 29},
+      {"low above nominal", "    low: 0.0\n", "    low: 0.01\n",
+       "key 'unknowns[0].low': value '0.01' is above the nominal 0.0050000000000000001", 19},
+      {"high below nominal", "    high: 0.03\n", "    high: 0.001\n",
+       "key 'unknowns[0].high': value '0.001' is below the nominal 0.0050000000000000001", 20},
+      {"unknown lists an unknown stage", "    stages: [wood]\n", "    stages: [steel]\n",
+       "key 'unknowns[0].stages': value 'steel' is not a stage of the protocol", 21},
+      {"unknown sets a key its stage sweeps", "    key: sensor.delay\n", "    key: strategy.shaper.k\n",
+       "key 'unknowns[0].stages': value 'wood' sweeps 'strategy.shaper.k', which this unknown sets", 21},
+      {"unknown without a source", "    source: \"an estimate\"\n", "", "key 'unknowns[0].source'", 16},
+      {"calibration target not a calibration claim", "targets: [h.force]", "targets: [w.trend]",
+       "key 'calibration.targets': value 'w.trend' is a claim whose role is not calibration", 13},
+      {"calibrated stage the calibration does not apply to", "    sweep: wood.yaml\n",
+       "    sweep: wood.yaml\n    calibrated: true\n",
+       "key 'stages.wood.calibrated': value 'true' but the calibration does not apply to it", 2},
+      {"unknown role", "role: trend", "role: guess", "key 'claims[0].role': value 'guess'", 28},
+  };
+  for (const BadInput& c : cases) {
+    std::string text = kValid;
+    const std::size_t at = text.find(c.find);
+    ASSERT_NE(at, std::string::npos) << c.what;
+    text.replace(at, std::string(c.find).size(), c.replace);
+    const std::string message = Load(text);
+    EXPECT_NE(message.find(file().string() + ":" + std::to_string(c.line) + ": "), std::string::npos)
+        << c.what << ": " << message;
+    EXPECT_NE(message.find(c.message), std::string::npos) << c.what << ": " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << c.what << ": " << message;
+  }
+}
+
+TEST_F(ProtocolFile, AnUnknownKeyAnywhereIsRefusedNamingIt) {
+  for (const auto& [find, replace, key] :
+       {std::tuple{"claims:\n", "claim_list: []\nclaims:\n", "claim_list"},
+        {"    source:", "    sorce: x\n    source:", "unknowns[0].sorce"},
+        {"    figure: \"Fig. 6\"\n", "    figure: \"Fig. 6\"\n    figures: 2\n", "claims[1].figures"},
+        {"  applies_to:", "  apply: [human]\n  applies_to:", "calibration.apply"},
+        {"        argument: \"the norm\"\n", "        argument: \"the norm\"\n        weight: 2\n",
+         "claims[0].readings[0].weight"},
+        {"direction: 1}", "direction: 1, slope: 2}", "claims[0].trend.slope"}}) {
+    std::string text = kValid;
+    text.replace(text.find(find), std::string(find).size(), replace);
+    const std::string message = Load(text);
+    EXPECT_NE(message.find(key), std::string::npos) << key << ": " << message;
+    EXPECT_NE(message.find("is not a known key"), std::string::npos) << key << ": " << message;
+  }
+}
+
+}  // namespace
+}  // namespace refshape::experiments
