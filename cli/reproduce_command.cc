@@ -1,5 +1,6 @@
-// `refshape reproduce [--out DIR] [--jobs N] [--no-video] [--suite DIR]`: the paper's Figs. 4-6, the
-// strategy comparison and report.md (experiments/reproduce/reproduce.h).
+// `refshape reproduce [--out DIR] [--jobs N] [--no-video] [--suite DIR] [--full]`: the reproduction
+// protocol (SUITE/protocol.yaml): the calibration, the paper's Figs. 4-6 with replicates and bands,
+// the strategy comparison and report.md (experiments/reproduce/reproduce.h).
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -21,12 +22,16 @@ class ReproduceCommand final : public Command {
         ->check(CLI::Range(0, 1024));
     sub->add_flag("--no-video", no_video_, "Skip the human-contact video");
     sub->add_option("--suite", options_.suite,
-                    "Folder with the suite's sweep files (default: the shipped scenarios/paper)");
+                    "Folder with protocol.yaml and its sweep files (default: the shipped scenarios/paper)");
+    sub->add_flag("--full", full_,
+                  "Run the whole protocol: every band point and unknown, the full replicates (minutes; "
+                  "the default scope is the protocol's quick one)");
     return sub;
   }
 
   int Run(const CommandContext& context) override {
     options_.video = !no_video_;
+    options_.scope = full_ ? experiments::ProtocolScope::kFull : experiments::ProtocolScope::kDefault;
     options_.run_point = context.main;  // its sweeps fork their runs (sweep_command.h)
     options_.tool_version = std::string(kVersion) + " (" + kGitRevision + ")";
     return experiments::Reproduce(options_);
@@ -35,6 +40,7 @@ class ReproduceCommand final : public Command {
  private:
   experiments::ReproduceOptions options_;
   bool no_video_ = false;
+  bool full_ = false;
 };
 
 }  // namespace

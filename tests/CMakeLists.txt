@@ -117,8 +117,8 @@ target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src
 
 # `refshape reproduce` on a reduced suite, and the report's statistics.
 refshape_add_test(reproduce_tests
-  SOURCES experiments/reproduce_test.cc cli/cli_test_util.cc
-  LIBS refshape::experiments)
+  SOURCES experiments/reproduce_test.cc experiments/protocol_test.cc cli/cli_test_util.cc
+  LIBS refshape::experiments yaml-cpp)
 target_include_directories(reproduce_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_dependencies(reproduce_tests refshape)
 
