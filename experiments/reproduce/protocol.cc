@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -519,6 +520,15 @@ Protocol LoadProtocol(const fs::path& file) {
                            "stages that leave the calibration's parameters to it");
       }
     }
+    // A parameter the calibration fits is not a declared unknown of a stage that takes its value
+    // (the band would replace the fitted value, and the unknown's nominal would not be what ran).
+    for (const ProtocolUnknown& u : p.unknowns)
+      for (const SweepAxis& a : spec.axes)
+        for (const std::string& sn : u.stages)
+          if (a.key == u.key && std::find(cal.applies_to.begin(), cal.applies_to.end(), sn) != cal.applies_to.end())
+            throw InputError({name, u.line}, Quoted("unknowns." + u.name + ".key"), u.key,
+                             "is a parameter the calibration fits for stage '" + sn + "'",
+                             "an unknown the calibration does not fit, or a stage it does not apply to");
     cm.Finish();
     p.calibration = std::move(cal);
   }

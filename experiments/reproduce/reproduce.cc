@@ -413,7 +413,7 @@ CalibrationResult ChooseCalibration(const Protocol& p, const SweepSpec& grid, co
     if (best.found && !(objective < best.objective)) continue;  // a tie keeps the lower index
     best.found = true;
     best.index = r;
-    best.run = t.Text(r, "run");
+    best.run = fs::path(t.Text(r, "run")).filename().string();  // "runs/0003" -> "0003"
     best.objective = objective;
     best.readings = std::move(readings);
     best.parameters.clear();

@@ -217,6 +217,11 @@ TEST_F(ProtocolFile, EachKindOfBadInputIsOneLineNamingLineKeyAndValue) {
       {"calibrated stage the calibration does not apply to", "    sweep: wood.yaml\n",
        "    sweep: wood.yaml\n    calibrated: true\n",
        "key 'stages.wood.calibrated': value 'true' but the calibration does not apply to it", 2},
+      {"unknown the calibration fits", "    key: sensor.delay\n    nominal: 0.005\n    low: 0.0\n    high: 0.03\n    stages: [wood]\n",
+       "    key: obstacle.forearm.skin_stiffness\n    nominal: 100\n    low: 50\n    high: 200\n    stages: [human]\n",
+       "key 'unknowns.delay.key': value 'obstacle.forearm.skin_stiffness' is a parameter the calibration fits for "
+       "stage 'human'",
+       16},
       {"unknown role", "role: trend", "role: guess", "key 'claims[0].role': value 'guess'", 28},
   };
   for (const BadInput& c : cases) {

@@ -245,7 +245,7 @@ TEST_F(ReproduceEndToEnd, ATinyProtocolRunsCalibrationStagesAndBandsAndResumes) 
   EXPECT_EQ(cal["points"].as<int>(), 2);
   EXPECT_EQ(cal["targets"][0].as<std::string>(), "h.force");
   EXPECT_EQ(cal["chosen"]["index"].as<std::size_t>(), best);
-  EXPECT_EQ(cal["chosen"]["run"].as<std::string>(), grid.Text(best, "run"));
+  EXPECT_EQ("runs/" + cal["chosen"]["run"].as<std::string>(), grid.Text(best, "run"));
   EXPECT_NEAR(cal["chosen"]["objective"].as<double>(), objective[best], 1e-12 * (1 + objective[best]));
   const double chosen_k0 = grid.Number(best, "obstacle.forearm.skin_stiffness");
   EXPECT_EQ(cal["chosen"]["parameters"]["obstacle.forearm.skin_stiffness"].as<double>(), chosen_k0);
