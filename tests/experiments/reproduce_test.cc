@@ -207,6 +207,12 @@ TEST_F(ReproduceEndToEnd, ATinyProtocolRunsCalibrationStagesAndBandsAndResumes) 
   EXPECT_FALSE(fs::exists(out / "stages" / "human.band.yaml"));
   EXPECT_FALSE(fs::exists(out / "human.band"));
   EXPECT_NE(read(out / "stages" / "wood.yaml").find("replicates: 2\n"), std::string::npos);
+  EXPECT_NE(read(out / "stages" / "wood.band.yaml")
+                .find("replicates: 1\ncases:\n  sensor_delay.low:\n    sensor.delay: 0\n  sensor_delay.high:\n"
+                      "    sensor.delay: 0.03\naxes:\n  - key: trajectory.contact_velocity\n    values: [0.1]\n"
+                      "  - key: strategy.shaper.k\n    values: [10]\n"),
+            std::string::npos)
+      << read(out / "stages" / "wood.band.yaml");
 
   // The nominal stage: 2 points x 2 replicates, with statistics.
   const io::CsvText wood = io::ReadCsvText(out / "wood" / "summary.csv");
