@@ -16,6 +16,7 @@
 
 #include "cli_test_util.h"
 #include "refshape/run_folder/manifest.h"
+#include "reproduce/protocol.h"
 #include "sweep/sweep_spec.h"
 
 namespace refshape::testing {
@@ -30,11 +31,12 @@ std::vector<std::string> ShippedYamlFiles() {
   return files;
 }
 
-enum class Kind { kScenario, kSweep, kShaperParams };
+enum class Kind { kScenario, kSweep, kShaperParams, kProtocol };
 
 Kind KindOf(const std::string& file) {
   const YAML::Node root = YAML::LoadFile(file);
   if (root["base"]) return Kind::kSweep;
+  if (root["stages"] && root["claims"]) return Kind::kProtocol;  // reproduce's (protocol.h)
   if (root["fth"] && root["k"] && !root["strategy"]) return Kind::kShaperParams;
   return Kind::kScenario;
 }
@@ -66,6 +68,12 @@ TEST_P(ShippedScenarioFile, ValidatesAndRunsForAFifthOfASecond) {
       ASSERT_EQ(resolved.size(), points.size());
       dir.Write("point0.yaml", resolved.front());
       ExpectRunsBriefly((dir / "point0.yaml").string(), dir);
+      break;
+    }
+    case Kind::kProtocol: {
+      const experiments::Protocol p = experiments::LoadProtocol(file);
+      EXPECT_FALSE(p.stages.empty());
+      EXPECT_FALSE(p.claims.empty());
       break;
     }
     case Kind::kShaperParams: {

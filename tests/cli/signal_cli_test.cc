@@ -168,6 +168,14 @@ TEST(Interrupts, ReproduceStopsCleanlyAndResumesInItsOwnFolder) {
         quick + "axes:\n  - {key: obstacle.type, values: [box]}\n  - {key: trajectory.contact_velocity, values: [0.1]}\n"
                 "  - {key: strategy.type, values: [shaper]}\n");
   sweep("pareto", "wood_contact.yaml", quick + "axes:\n  - {key: strategy.shaper.k, values: [50]}\n");
+  d.Write("suite/protocol.yaml",
+          "stages:\n  - {name: fig4_k, sweep: fig4_k.yaml}\n  - {name: fig5_ko, sweep: fig5_ko.yaml}\n"
+          "  - {name: fig6_human, sweep: fig6_human.yaml}\n  - {name: strategies, sweep: strategies.yaml}\n"
+          "  - {name: pareto, sweep: pareto.yaml}\n"
+          "claims:\n  - {id: fig4.force, figure: \"Fig. 4\", claim: \"reducing k\", quantity: \"force\", role: trend,\n"
+          "     stage: fig4_k, where: {trajectory.contact_velocity: 0.1},\n"
+          "     trend: {axis: strategy.shaper.k, low_end: [10], plateau: [50], direction: 1},\n"
+          "     readings: [{metric: peak_force_measured, primary: true, argument: \"the norm\"}]}\n");
   const std::vector<std::string> args = {"reproduce", "--suite", (d / "suite").string(), "--out",
                                          (d / "out").string(), "--no-video", "--jobs", "1"};
   RunningRefshape first(args);

@@ -160,6 +160,7 @@ ShippedFiles Shipped() {
     if (entry.path().extension() != ".yaml") continue;
     const YAML::Node root = io::LoadYamlFile(entry.path());
     if (root["base"]) continue;
+    if (root["stages"] && root["claims"]) continue;  // the reproduction protocol (protocol_test.cc)
     (root["fth"] ? out.params : out.scenarios).push_back(entry.path());
   }
   return out;
