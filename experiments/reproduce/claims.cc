@@ -26,17 +26,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// ClaimRoleName's text (protocol.h declares it; protocol.cc defines it): a local copy keeps this file
-// independent of the parser.
-const char* RoleText(ClaimRole r) {
-  switch (r) {
-    case ClaimRole::kCalibration: return "calibration";
-    case ClaimRole::kPrediction: return "prediction";
-    case ClaimRole::kTrend: return "trend";
-  }
-  return "prediction";
-}
-
 std::string Shortest(double v) {
   char buf[40];
   const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
@@ -619,7 +608,7 @@ std::string ClaimsJson(const std::vector<ClaimResult>& claims, const ReportInput
     auto s = [](const std::string& x) { return run_folder::JsonString(x); };
     j << (i ? ",\n" : "\n") << "    {\"id\": " << s(c.id) << ", \"figure\": " << s(c.figure)
       << ", \"claim\": " << s(c.claim) << ", \"quantity\": " << s(c.quantity) << ", \"reading\": " << s(c.reading)
-      << ", \"primary\": " << (c.primary ? "true" : "false") << ", \"role\": " << s(RoleText(c.role))
+      << ", \"primary\": " << (c.primary ? "true" : "false") << ", \"role\": " << s(ClaimRoleName(c.role))
       << ", \"paper\": " << JsonNumber(c.paper) << ", \"ours\": " << JsonNumber(c.ours)
       << ", \"ours_low\": " << JsonNumber(c.ours_low) << ", \"ours_high\": " << JsonNumber(c.ours_high)
       << ", \"band_low\": " << JsonNumber(c.band_low) << ", \"band_high\": " << JsonNumber(c.band_high)

@@ -177,27 +177,12 @@ void StatCells(const Stat& st, std::vector<std::string>* cells) {
   cells->push_back(Num(st.band_high));
 }
 
-const char* RoleName(ClaimRole r) {
-  switch (r) {
-    case ClaimRole::kCalibration: return "calibration";
-    case ClaimRole::kPrediction: return "prediction";
-    case ClaimRole::kTrend: return "trend";
-  }
-  return "";
-}
-
-const ProtocolStage* StageNamed(const Protocol& p, const std::string& name) {
-  for (const ProtocolStage& s : p.stages)
-    if (s.name == name) return &s;
-  return nullptr;
-}
-
 // The stage a figure's claims read (the first claim of `figure`), else the stage named `fallback`.
 const ProtocolStage* FigureStage(const Protocol& p, const std::string& figure, const std::string& fallback) {
   for (const ProtocolClaim& c : p.claims)
     if (c.figure == figure)
-      if (const ProtocolStage* s = StageNamed(p, c.stage)) return s;
-  return StageNamed(p, fallback);
+      if (const ProtocolStage* s = p.FindStage(c.stage)) return s;
+  return p.FindStage(fallback);
 }
 
 // The nominal sweep of a stage (required) and its band (if the stage has one and it ran).
@@ -370,7 +355,7 @@ void WriteHumanContactFigure(const Protocol& p, const ProtocolStage& stage, cons
       if (kv.first == kV) v = kv.second;
     for (const Reading& r : c.readings) {
       const Stat st = Describe(nominal, band, c.where, r.metric, r.magnitude);
-      std::vector<std::string> cells = {CsvCell(c.id), RoleName(c.role), Num(v), r.metric, r.primary ? "1" : "0",
+      std::vector<std::string> cells = {CsvCell(c.id), ClaimRoleName(c.role), Num(v), r.metric, r.primary ? "1" : "0",
                                         r.magnitude ? "1" : "0", c.paper ? Num(*c.paper) : "",
                                         c.tolerance ? Num(*c.tolerance) : ""};
       StatCells(st, &cells);  // mean, ci95_low, ci95_high, n, band_low, band_high (the header's order)
@@ -465,10 +450,10 @@ void WriteFigureData(const Protocol& p, const ReportInputs& in) {
   if (fig4) WriteSweepFigure(*fig4, readings, in, "fig4.csv");
   if (fig5) WriteSweepFigure(*fig5, readings, in, "fig5.csv");
   if (const ProtocolStage* fig6 = FigureStage(p, "Fig. 6", "fig6_human")) WriteHumanContactFigure(p, *fig6, in);
-  if (const ProtocolStage* s = StageNamed(p, "strategies")) WriteStrategies(*s, in);
+  if (const ProtocolStage* s = p.FindStage("strategies")) WriteStrategies(*s, in);
   for (const ProtocolClaim& c : p.claims)
     if (c.pareto)
-      if (const ProtocolStage* s = StageNamed(p, c.stage)) {
+      if (const ProtocolStage* s = p.FindStage(c.stage)) {
         WritePareto(c, *s, in);
         break;
       }

@@ -18,6 +18,7 @@
 
 #include "cli_test_util.h"
 #include "refshape/run_folder/manifest.h"
+#include "reproduce/protocol.h"
 #include "sweep/sweep_spec.h"
 
 namespace refshape::testing {
@@ -37,7 +38,7 @@ enum class Kind { kScenario, kSweep, kShaperParams, kProtocol };
 Kind KindOf(const std::string& file) {
   const YAML::Node root = YAML::LoadFile(file);
   if (root["base"]) return Kind::kSweep;
-  if (root["stages"]) return Kind::kProtocol;
+  if (root["stages"] && root["claims"]) return Kind::kProtocol;  // reproduce's (protocol.h)
   if (root["fth"] && root["k"] && !root["strategy"]) return Kind::kShaperParams;
   return Kind::kScenario;
 }
@@ -72,6 +73,9 @@ TEST_P(ShippedScenarioFile, ValidatesAndRunsForAFifthOfASecond) {
       break;
     }
     case Kind::kProtocol: {
+      const experiments::Protocol p = experiments::LoadProtocol(file);
+      EXPECT_FALSE(p.stages.empty());
+      EXPECT_FALSE(p.claims.empty());
       const YAML::Node root = YAML::LoadFile(file);
       std::vector<std::string> sweeps;
       for (const YAML::Node& stage : root["stages"]) sweeps.push_back(stage["sweep"].as<std::string>());

@@ -160,7 +160,8 @@ ShippedFiles Shipped() {
   for (const auto& entry : fs::recursive_directory_iterator(kScenarios)) {
     if (entry.path().extension() != ".yaml") continue;
     const YAML::Node root = io::LoadYamlFile(entry.path());
-    if (root["base"] || root["stages"]) continue;  // a sweep, or the reproduction protocol
+    if (root["base"]) continue;
+    if (root["stages"] && root["claims"]) continue;  // the reproduction protocol (protocol_test.cc)
     (root["fth"] ? out.params : out.scenarios).push_back(entry.path());
   }
   return out;
