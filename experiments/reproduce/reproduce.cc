@@ -580,7 +580,6 @@ int Reproduce(const ReproduceOptions& a) {
     any_failed = true;
   }
   report.stage_times.emplace_back("report+figures", Since(tr));
-  }
 
   if (a.video && protocol.FindStage("fig6_human") && fs::exists(out / "fig6_human" / "summary.csv")) {
     const auto tv = Clock::now();
