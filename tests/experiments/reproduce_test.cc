@@ -76,62 +76,94 @@ TEST_F(ReproduceEndToEnd, ReducedSuiteWritesDataReportAndClaimsFromTheData) {
                      "  - {key: strategy.type, values: [shaper, none]}\n");
   WriteSweep("pareto", "wood_contact.yaml",
              quick + "axes:\n  - {key: strategy.shaper.k, values: [10, 50]}\n  - {key: strategy.shaper.ko, values: [10, 50]}\n");
-  // The protocol of the five stages, one replicate each and no band: the report of report.h.
+  // The protocol of the five stages, one replicate each and no band: a trend claim on Fig. 4, a
+  // value claim on Fig. 6 and the Pareto claim, each judged from its stage's summary.csv.
   std::string protocol = "stages:\n";
   for (const char* stage : {"fig4_k", "fig5_ko", "fig6_human", "strategies", "pareto"})
     protocol += std::string("  - {name: ") + stage + ", sweep: " + stage + ".yaml}\n";
   protocol += kTrendClaim;
+  protocol +=
+      "  - id: fig6.force.v0.3\n"
+      "    figure: \"Fig. 6\"\n"
+      "    claim: \"not exceeding 1.64N in any direction at 0.3m/s\"\n"
+      "    quantity: \"peak measured force, largest single axis\"\n"
+      "    role: prediction\n"
+      "    stage: fig6_human\n"
+      "    where: {trajectory.contact_velocity: 0.3}\n"
+      "    paper: 1.64\n"
+      "    tolerance: 0.15\n"
+      "    readings:\n"
+      "      - {metric: peak_force_measured_any_axis, primary: true, argument: \"in any direction\"}\n"
+      "      - {metric: disp_normal_from_touch, magnitude: true}\n"
+      "  - id: pareto.k50.ko50\n"
+      "    figure: \"Figs. 4-5\"\n"
+      "    claim: \"a very good compromise is achieved for k = 50\"\n"
+      "    quantity: \"distance of (50, 50) to the front\"\n"
+      "    role: trend\n"
+      "    stage: pareto\n"
+      "    where: {}\n"
+      "    pareto: {point: {strategy.shaper.k: 50, strategy.shaper.ko: 50}, force_metric: peak_force_measured,\n"
+      "             displacement_metric: disp_3d_from_detect, max_distance: 0.1}\n"
+      "    readings:\n"
+      "      - {metric: peak_force_measured, primary: true, argument: \"as in Figs. 4-5\"}\n";
   std::ofstream(dir_.path() / "suite" / "protocol.yaml") << protocol;
   const fs::path out = dir_.path() / "out";
   const refshape::testing::CliResult r = refshape::testing::RunRefshape(
       {"reproduce", "--suite", (dir_.path() / "suite").string(), "--out", out.string(), "--no-video", "--jobs", "2"});
-  // Claims at 0.2 m/s have no data in the reduced suite, so the command still exits 0 (claims are
-  // results, not errors); every run itself must have succeeded.
+  // A claim that FAILs is a result, not an error: the command exits 0 when every run succeeded.
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"fig4.csv", "fig5.csv", "fig6_0.1.csv", "fig6_0.3.csv", "strategies.csv",
-                        "pareto.csv", "report.md"})
+  for (const char* f : {"fig4.csv", "fig5.csv", "fig6_0.1.csv", "fig6_0.3.csv", "fig6_summary.csv",
+                        "strategies.csv", "pareto.csv", "claims.json", "report.md"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 
-  // The Fig. 4 claim's rho is the Spearman correlation of the data in fig4.csv.
-  const io::CsvText fig4 = io::ReadCsvText(out / "fig4.csv");
-  ASSERT_EQ(fig4.rows.size(), 3u);
-  std::vector<double> k, force;
-  for (std::size_t i = 0; i < fig4.rows.size(); ++i) {
-    k.push_back(fig4.Number(i, "strategy.shaper.k"));
-    force.push_back(fig4.Number(i, "peak_force_true_sensors_any_axis"));
-  }
-  char expect[64];
-  std::snprintf(expect, sizeof expect, "rho(k, peak force) = %.2f", Spearman(k, force));
+  // claims.json: one entry per claim x reading, each number computed from the stage's summary.csv.
+  const YAML::Node claims = YAML::LoadFile((out / "claims.json").string())["claims"];
+  ASSERT_TRUE(claims.IsSequence());
+  ASSERT_EQ(claims.size(), 4u);  // the trend, the value claim's two readings, the Pareto claim
+  const io::CsvText fig4 = io::ReadCsvText(out / "fig4_k" / "summary.csv");
+  auto force_at = [&](double k) {
+    for (std::size_t i = 0; i < fig4.rows.size(); ++i)
+      if (fig4.Number(i, "strategy.shaper.k") == k) return fig4.Number(i, "peak_force_measured");
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  const YAML::Node trend = claims[0];
+  EXPECT_EQ(trend["id"].as<std::string>(), "fig4.force");
+  EXPECT_EQ(trend["role"].as<std::string>(), "trend");
+  EXPECT_TRUE(trend["paper"].IsNull());
+  EXPECT_TRUE(trend["tolerance"].IsNull());
+  EXPECT_DOUBLE_EQ(trend["ours"].as<double>(), force_at(50) - force_at(10));  // plateau - low end
+  const io::CsvText fig6 = io::ReadCsvText(out / "fig6_human" / "summary.csv");
+  double force03 = std::numeric_limits<double>::quiet_NaN(), touch03 = force03;
+  for (std::size_t i = 0; i < fig6.rows.size(); ++i)
+    if (fig6.Number(i, "trajectory.contact_velocity") == 0.3) {
+      force03 = fig6.Number(i, "peak_force_measured_any_axis");
+      touch03 = fig6.Number(i, "disp_normal_from_touch");
+    }
+  const YAML::Node value = claims[1];
+  EXPECT_EQ(value["role"].as<std::string>(), "prediction");
+  EXPECT_TRUE(value["primary"].as<bool>());
+  EXPECT_DOUBLE_EQ(value["ours"].as<double>(), force03);
+  EXPECT_NEAR(value["signed_error"].as<double>(), (force03 - 1.64) / 1.64, 1e-12);
+  EXPECT_EQ(value["result"].as<std::string>(), std::abs(force03 - 1.64) <= 0.15 * 1.64 ? "PASS" : "FAIL");
+  EXPECT_TRUE(value["ours_low"].IsNull());  // one replicate: no interval
+  EXPECT_FALSE(claims[2]["primary"].as<bool>());
+  EXPECT_DOUBLE_EQ(claims[2]["ours"].as<double>(), std::abs(touch03));  // `magnitude: true`
+  EXPECT_EQ(claims[3]["id"].as<std::string>(), "pareto.k50.ko50");
+
+  // report.md prints the claims' own numbers and the other tables.
   std::stringstream md;
   md << std::ifstream(out / "report.md").rdbuf();
-  EXPECT_NE(md.str().find(std::string("lower k gives a lower peak contact force (wood, 0.1 m/s) | ") + expect),
-            std::string::npos)
-      << md.str();
-  EXPECT_NE(md.str().find("| Fig. 6 | peak force in any direction <= 0.76 N at 0.1 m/s"), std::string::npos);
-  EXPECT_NE(md.str().find("| box | 0.1 | none |"), std::string::npos);
-  // One set of column names: every column of the figure CSVs that is not derived here (on_front,
-  // knee) is a column of the stage's summary.csv, and holds that summary's cell.
-  for (const auto& [csv, stage] : {std::pair<const char*, const char*>{"fig4.csv", "fig4_k"},
-                                   {"fig5.csv", "fig5_ko"},
-                                   {"strategies.csv", "strategies"},
-                                   {"pareto.csv", "pareto"}}) {
-    const io::CsvText data = io::ReadCsvText(out / csv);
-    const io::CsvText summary = io::ReadCsvText(out / stage / "summary.csv");
-    ASSERT_EQ(data.rows.size(), summary.rows.size()) << csv;
-    for (const std::string& column : data.header) {
-      if (column == "on_front" || column == "knee") continue;
-      ASSERT_GE(summary.Column(column), 0) << csv << ": " << column << " is not a column of " << stage << "/summary.csv";
-      if (std::string(csv) != "pareto.csv") {  // pareto.csv prints its numbers with 10 digits
-        EXPECT_EQ(data.Text(0, column), summary.Text(0, column)) << csv << " " << column;
-      }
-    }
-  }
-  EXPECT_GE(io::ReadCsvText(out / "fig4.csv").Column("disp_normal_from_touch"), 0);
-  // The labels the figures use, and the ISO/TS 15066 phases and every displacement reading.
+  EXPECT_NE(md.str().find("reducing k tends to minimizing the maximum contact force"), std::string::npos) << md.str();
+  EXPECT_NE(md.str().find("| box | 0.1 | none |"), std::string::npos) << md.str();
+  // One set of column names: the figure CSVs name axes by key path and metrics by schema name.
+  const io::CsvText data4 = io::ReadCsvText(out / "fig4.csv");
+  ASSERT_EQ(data4.rows.size(), 3u);
+  for (std::size_t i = 0; i < data4.rows.size(); ++i)  // one replicate: the mean is the run's value
+    EXPECT_DOUBLE_EQ(data4.Number(i, "peak_force_measured_mean"), force_at(data4.Number(i, "strategy.shaper.k")));
+  EXPECT_GE(io::ReadCsvText(out / "pareto.csv").Column("on_front"), 0);
   EXPECT_TRUE(fs::exists(out / "metrics_schema.json"));
   EXPECT_NE(md.str().find("| 0.3 | transient | "), std::string::npos) << md.str();
   EXPECT_NE(md.str().find("(`disp_normal_from_touch`) |"), std::string::npos);
-  EXPECT_NE(md.str().find("peak true force on the robot \\|F\\| [N]"), std::string::npos);
   // Started again on the same folder, nothing is run twice (every sweep resumes complete).
   const refshape::testing::CliResult again = refshape::testing::RunRefshape(
       {"reproduce", "--suite", (dir_.path() / "suite").string(), "--out", out.string(), "--no-video"});
