@@ -127,12 +127,14 @@ ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::Vecto
     num_saturated_ = 0;
     return status_ = ControllerStatus::kNonFiniteInput;
   }
-  model_.Gravity(q, g_);
   acc_scale_ = 1.0;
-  if (mode_ == ControlMode::kPosition && config_.type == ControllerType::kComputedTorque) {
+  const bool computed_torque = mode_ == ControlMode::kPosition && config_.type == ControllerType::kComputedTorque;
+  // computed_torque's law has G inside c + G (bias_): G alone is not evaluated for it (gravity()).
+  if (!computed_torque) model_.Gravity(q, g_);
+  if (computed_torque) {
     acc_ = qdd_ref + config_.kp.cwiseProduct(q_ref - q) + config_.kd.cwiseProduct(qd_ref - qd);
-    model_.InverseDynamics(q, qd, zeros_, bias_);  // c + G
-    model_.InverseDynamics(q, qd, acc_, tau_c_);   // H acc + c + G
+    // tau_c_ = H acc + c + G and bias_ = c + G, in one RNE pass on a chain.
+    model_.InverseDynamicsAndBias(q, qd, acc_, tau_c_, bias_);
     // Torque-limited: scale H acc by the largest s in [0, 1] that keeps every joint within its
     // limit, so that the commanded acceleration keeps its direction in joint space (a per-joint
     // clamp would turn it, i.e. steer the fingertip sideways). A joint whose c + G + tau_extra alone

@@ -163,6 +163,12 @@ struct RobotModel::Impl {
       scratch_mass.assign(chain.getNrOfSegments(), 0.0);
       chain_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain);
       chain_jac = std::make_unique<KDL::ChainJntToJacSolver>(chain);
+      ag_kdl = -KDL::Twist(g_B_kdl, KDL::Vector::Zero());
+      rne_X.assign(chain.getNrOfSegments(), KDL::Frame::Identity());
+      rne_S.assign(chain.getNrOfSegments(), KDL::Twist::Zero());
+      rne_f0.assign(chain.getNrOfSegments(), KDL::Wrench::Zero());
+      rne_f1.assign(chain.getNrOfSegments(), KDL::Wrench::Zero());
+      jac_columns.assign(chain.getNrOfJoints(), KDL::Twist::Zero());
       chain_position.assign(segment_names.size(), 0);
       for (unsigned i = 0; i < chain.getNrOfSegments(); ++i)
         for (std::size_t l = 0; l < segment_names.size(); ++l)
@@ -213,6 +219,92 @@ struct RobotModel::Impl {
       }
     }
   }
+  // Recursive Newton-Euler on the chain for tau1 = ID(q, qd, qdd) and, when tau0 is given, tau0 =
+  // ID(q, qd, 0) (the bias c + G) in the same pass: the segment poses, joint twists, velocities and
+  // v x (I v) do not depend on qdd, so they are computed once for both. Every quantity is the same
+  // sequence of KDL operations as in KDL's RNE solvers (ChainIdSolver_RNE, and TreeIdSolver_RNE on
+  // a tree that is a chain), so each result equals theirs bit for bit (tests/sim: RobotModel tests),
+  // without the tree solver's std::map lookups by segment name and at the cost of ~1.3 passes
+  // instead of two.
+  void ChainRne(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau1,
+                Eigen::Ref<Eigen::VectorXd>* tau0) const {
+    const unsigned ns = chain.getNrOfSegments();
+    const bool both = tau0 != nullptr;
+    KDL::Twist v, a0, a1;
+    unsigned j = 0;
+    for (unsigned i = 0; i < ns; ++i) {
+      const KDL::Segment& seg = chain.getSegment(i);
+      double q_ = 0.0, qd_ = 0.0, qdd_ = 0.0;
+      if (seg.getJoint().getType() != KDL::Joint::None) {
+        q_ = q[j];
+        qd_ = qd[j];
+        qdd_ = qdd[j];
+        ++j;
+      }
+      KDL::Frame& X = rne_X[i];
+      KDL::Twist& S = rne_S[i];
+      X = seg.pose(q_);
+      const KDL::Twist vj = X.M.Inverse(seg.twist(q_, qd_));
+      S = X.M.Inverse(seg.twist(q_, 1.0));
+      if (i == 0) {
+        v = vj;
+        const KDL::Twist a_parent = X.Inverse(ag_kdl);
+        a1 = a_parent + S * qdd_ + v * vj;
+        if (both) a0 = a_parent + S * 0.0 + v * vj;
+      } else {
+        v = X.Inverse(v) + vj;
+        a1 = X.Inverse(a1) + S * qdd_ + v * vj;
+        if (both) a0 = X.Inverse(a0) + S * 0.0 + v * vj;
+      }
+      const KDL::RigidBodyInertia& I = seg.getInertia();
+      const KDL::Wrench vIv = v * (I * v);
+      rne_f1[i] = I * a1 + vIv;
+      if (both) rne_f0[i] = I * a0 + vIv;
+    }
+    int k = static_cast<int>(j) - 1;
+    for (int i = static_cast<int>(ns) - 1; i >= 0; --i) {
+      const unsigned u = static_cast<unsigned>(i);
+      if (chain.getSegment(u).getJoint().getType() != KDL::Joint::None) {
+        tau1[k] = KDL::dot(rne_S[u], rne_f1[u]);
+        if (both) (*tau0)[k] = KDL::dot(rne_S[u], rne_f0[u]);
+        --k;
+      }
+      if (i != 0) {
+        rne_f1[u - 1] = rne_f1[u - 1] + rne_X[u] * rne_f1[u];
+        if (both) rne_f0[u - 1] = rne_f0[u - 1] + rne_X[u] * rne_f0[u];
+      }
+    }
+  }
+  KDL::Twist ag_kdl = KDL::Twist::Zero();
+  mutable std::vector<KDL::Frame> rne_X;
+  mutable std::vector<KDL::Twist> rne_S, jac_columns;
+  mutable std::vector<KDL::Wrench> rne_f0, rne_f1;
+
+  // X_BL of the chain's first `segments` segments in `frame`, and the Jacobian of that frame's origin
+  // (KDL's convention: columns are twists in B, reference point at the link origin) in jac_kdl, in
+  // one pass: the same KDL operations as ChainFkSolverPos_recursive followed by ChainJntToJacSolver
+  // (equal bit for bit), without the second walk down the chain and without moving the reference
+  // point of the columns not reached yet (zero).
+  void ChainFrameAndJacobian(int segments) const {
+    KDL::Frame T = KDL::Frame::Identity();
+    KDL::Twist t = KDL::Twist::Zero();
+    unsigned j = 0;
+    for (unsigned i = 0; i < static_cast<unsigned>(segments); ++i) {
+      const KDL::Segment& seg = chain.getSegment(i);
+      const bool moves = seg.getJoint().getType() != KDL::Joint::None;
+      const KDL::Frame total = T * seg.pose(moves ? q_kdl(j) : 0.0);
+      if (moves) t = T.M * seg.twist(q_kdl(j), 1.0);
+      const KDL::Vector d = total.p - T.p;
+      for (unsigned c = 0; c < j; ++c) jac_columns[c] = jac_columns[c].RefPoint(d);
+      if (moves) jac_columns[j++] = t;
+      T = total;
+    }
+    frame = T;
+    jac_kdl.data.setZero();
+    for (unsigned c = 0; c < j; ++c) jac_kdl.setColumn(c, jac_columns[c]);
+  }
+
   mutable std::vector<KDL::Vector> scratch_axis, scratch_origin, scratch_moment;
   mutable std::vector<double> scratch_mass;
   mutable std::vector<unsigned> scratch_segment;
@@ -375,15 +467,20 @@ void RobotModel::PointPositionAndJacobian(
     Eigen::Vector3d* p_WP, Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J_WP) const {
   const Impl& m = *impl_;
   REFSHAPE_DEMAND(J_WP.cols() == num_dofs());
-  m.LinkFrame(q, link_index);
+  REFSHAPE_DEMAND(link_index >= 0 && link_index < num_links());
+  const int pos = m.chain_jac ? m.chain_position[static_cast<std::size_t>(link_index)] : 0;
+  if (pos > 0) {
+    m.Load(q);
+    m.ChainFrameAndJacobian(pos);
+  } else {
+    m.LinkFrame(q, link_index);
+    [[maybe_unused]] const int rc = m.jac->JntToJac(m.q_kdl, m.jac_kdl, m.segment_names[link_index]);
+    REFSHAPE_DEMAND(rc >= 0);
+  }
   const Eigen::Isometry3d X_BL = FromKdl(m.frame);
   const Eigen::Vector3d p_BP = X_BL * p_LP;
   if (p_WP != nullptr) *p_WP = m.options.X_WB * p_BP;
   // KDL: columns are twists of the link origin, in B, reference point at the link origin.
-  const int pos = m.chain_jac ? m.chain_position[static_cast<std::size_t>(link_index)] : 0;
-  [[maybe_unused]] const int rc = pos > 0 ? m.chain_jac->JntToJac(m.q_kdl, m.jac_kdl, pos)
-                                          : m.jac->JntToJac(m.q_kdl, m.jac_kdl, m.segment_names[link_index]);
-  REFSHAPE_DEMAND(rc >= 0);
   const Eigen::Vector3d r_B = p_BP - X_BL.translation();  // from the link origin to P, in B
   const Eigen::Matrix3d R_WB = m.options.X_WB.linear();
   for (int c = 0; c < J_WP.cols(); ++c) {
@@ -435,7 +532,12 @@ void RobotModel::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                                  const Eigen::Ref<const Eigen::VectorXd>& qdd,
                                  Eigen::Ref<Eigen::VectorXd> tau) const {
   const Impl& m = *impl_;
-  REFSHAPE_DEMAND(qd.size() == num_dofs() && qdd.size() == num_dofs() && tau.size() == num_dofs());
+  REFSHAPE_DEMAND(q.size() == num_dofs() && qd.size() == num_dofs() && qdd.size() == num_dofs() &&
+                  tau.size() == num_dofs());
+  if (m.is_chain) {
+    m.ChainRne(q, qd, qdd, tau, nullptr);
+    return;
+  }
   m.Load(q);
   m.qd_kdl.data = qd;
   m.qdd_kdl.data = qdd;
@@ -443,6 +545,22 @@ void RobotModel::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
       m.rne_gravity->CartToJnt(m.q_kdl, m.qd_kdl, m.qdd_kdl, m.no_wrenches, m.tau_kdl);
   REFSHAPE_DEMAND(rc >= 0);
   tau = m.tau_kdl.data;
+}
+
+void RobotModel::InverseDynamicsAndBias(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                        Eigen::Ref<Eigen::VectorXd> tau,
+                                        Eigen::Ref<Eigen::VectorXd> bias) const {
+  const Impl& m = *impl_;
+  REFSHAPE_DEMAND(q.size() == num_dofs() && qd.size() == num_dofs() && qdd.size() == num_dofs() &&
+                  tau.size() == num_dofs() && bias.size() == num_dofs());
+  if (m.is_chain) {
+    m.ChainRne(q, qd, qdd, tau, &bias);
+    return;
+  }
+  InverseDynamics(q, qd, m.zeros.data, bias);
+  InverseDynamics(q, qd, qdd, tau);
 }
 
 Eigen::Matrix<double, 3, Eigen::Dynamic> RobotModel::PointJacobian(

@@ -245,6 +245,56 @@ TEST(RobotModel, InverseDynamicsAtRestIsGravity) {
   EXPECT_LT((tau - model.Gravity(q) - model.MassMatrix(q) * qdd).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// On a chain (the lumped arm) the model runs its own one-pass Newton-Euler and FK + Jacobian
+// (robot_model.cc ChainRne, ChainFrameAndJacobian); on a tree KDL's tree solvers. A massless fixed
+// leaf hung on link 3 makes the same arm a tree without changing its dynamics (the leaf's wrench is
+// exactly zero), so the two Newton-Euler paths must agree bit for bit; the kinematics to round-off
+// (KDL's tree Jacobian composes differently; the chain pass equals KDL's chain solvers, which the
+// byte-identical timeseries.csv of the shipped runs against the previous build shows).
+TEST(RobotModel, ChainPassesEqualKdlsTreeSolversBitForBit) {
+  const RobotDescription chain = MakeLwrLikeArm();
+  RobotDescription tree = chain;
+  const int leaf = static_cast<int>(tree.links.size());
+  tree.links.push_back(testing::MakeLink("leaf", static_cast<int>(tree.joints.size()), 0.0, Eigen::Vector3d::Zero(),
+                                         Eigen::Matrix3d::Zero()));
+  tree.joints.push_back(testing::MakeJoint("leaf_joint", JointType::kFixed, 3, leaf, Pose({0.02, 0.0, 0.05}),
+                                           Eigen::Vector3d::UnitZ()));
+  RobotModelOptions options;
+  options.X_WB = SkewBase();
+  const RobotModel a(chain, options), b(tree, options);
+  ASSERT_EQ(a.num_dofs(), 7);
+  ASSERT_EQ(b.num_dofs(), 7);
+  std::mt19937_64 rng(1414);
+  const int tool = a.num_links() - 1;  // the fixed tool link past the last joint
+  const Eigen::Vector3d p_LP(0.01, -0.02, 0.03);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = RandomQ(7, rng), qd = RandomQ(7, rng, 2.0), qdd = RandomQ(7, rng, 5.0);
+    Eigen::VectorXd ta(7), tb(7), ba(7), bb(7), t2(7);
+    a.InverseDynamicsAndBias(q, qd, qdd, ta, ba);
+    b.InverseDynamicsAndBias(q, qd, qdd, tb, bb);
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_EQ(ta(i), tb(i)) << trial << " joint " << i;
+      EXPECT_EQ(ba(i), bb(i)) << trial << " joint " << i;
+    }
+    a.InverseDynamics(q, qd, qdd, t2);
+    EXPECT_EQ(t2, ta);  // the pair equals the single call
+    a.InverseDynamics(q, qd, Eigen::VectorXd::Zero(7), t2);
+    EXPECT_EQ(t2, ba);
+    // Not a tautology of the pair: the bias is the velocity product plus gravity, tau adds H qdd.
+    EXPECT_LT((ta - ba - a.MassMatrix(q) * qdd).cwiseAbs().maxCoeff(), 1e-10);
+    for (int link : {3, 5, tool}) {
+      Eigen::Vector3d pa, pb;
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Ja(3, 7), Jb(3, 7);
+      a.PointPositionAndJacobian(q, link, p_LP, &pa, Ja);
+      b.PointPositionAndJacobian(q, link, p_LP, &pb, Jb);
+      // The tree's FK and Jacobian solvers compose in another order: equal to round-off only.
+      EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 1e-15) << trial << " link " << link;
+      EXPECT_LT((Ja - Jb).cwiseAbs().maxCoeff(), 1e-14) << trial << " link " << link;
+      EXPECT_EQ(pa, a.PointPosition(q, link, p_LP));  // KDL's chain FK solver's frame, bit for bit
+    }
+  }
+}
+
 TEST(RobotModel, MassScaleAndPayloadMismatch) {
   const RobotDescription d = MakeLwrLikeArm();
   Eigen::VectorXd q(7);

@@ -15,7 +15,7 @@
 //                   Torque-limited by direction: if a joint would exceed its limit, H acc is scaled by
 //                   the largest s in [0, 1] that keeps all joints within their limits (the commanded
 //                   joint acceleration keeps its direction; a per-joint clamp would turn it and steer
-//                   the fingertip sideways). Two RNE passes per tick.
+//                   the fingertip sideways). Two RNE results per tick (one shared pass on a chain).
 //   kGravityCompensation mode (either law):  tau_c = G(q) + tau_extra   (the `float` / `reflex` strategies)
 //   tau_i = clamp(tau_c_i, -tau_max_i, +tau_max_i)           (URDF effort limits, per joint)
 //
@@ -112,7 +112,11 @@ class EmbeddedController {
 
   const Eigen::VectorXd& tau() const noexcept { return tau_; }            // commanded [N m]
   const Eigen::VectorXd& tau_unclamped() const noexcept { return tau_c_; }  // before the clamp (after computed_torque's scaling)
-  const Eigen::VectorXd& gravity() const noexcept { return g_; }          // G(q) of this tick
+  // G(q) of the last tick whose law used it alone (pd_gravity, and gravity compensation in either
+  // law); computed_torque in position mode evaluates c + G together (bias()) and leaves it as it was.
+  const Eigen::VectorXd& gravity() const noexcept { return g_; }
+  // computed_torque: c(q, qd) + G(q) of this tick [N m].
+  const Eigen::VectorXd& bias() const noexcept { return bias_; }
   int num_saturated() const noexcept { return num_saturated_; }           // joints at the limit
   // computed_torque: the factor s in [0, 1] on H(q) acc of this tick (1 = not torque-limited).
   double acceleration_scale() const noexcept { return acc_scale_; }

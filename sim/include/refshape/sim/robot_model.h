@@ -121,6 +121,13 @@ class RobotModel {
                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& qdd,
                        Eigen::Ref<Eigen::VectorXd> tau) const;
+  // tau = InverseDynamics(q, qd, qdd) and bias = InverseDynamics(q, qd, 0) = c(q, qd) + G(q), equal
+  // bit for bit to the two calls; on a chain (the lumped arm) in one pass that shares everything
+  // that does not depend on qdd (computed_torque's two RNE passes per tick).
+  void InverseDynamicsAndBias(const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& qd,
+                              const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                              Eigen::Ref<Eigen::VectorXd> tau, Eigen::Ref<Eigen::VectorXd> bias) const;
 
   // --- convenience overloads (allocate their result) ---
   Eigen::Matrix<double, 3, Eigen::Dynamic> PointJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
