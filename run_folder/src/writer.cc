@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <ctime>
@@ -20,6 +21,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "refshape/io/demand.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/stop_signal.h"
 #include "refshape/run_folder/manifest.h"
@@ -279,15 +281,39 @@ void WriteTimeseriesCsv(std::ostream& os, const RunRecord& r, int decimation) {
   // One row at a time into a buffer, then one write: std::to_chars prints exactly what printf's
   // "%.10g" and "%.6f" print (the C++ standard defines it so; tested) at a fraction of the cost.
   // A cell takes at most 1 + 17 characters ("-1.234567891e-300"); t in "%.6f" at most 330.
-  std::vector<char> row(400 + 18 * (31 + 3 * nj));
+  const std::size_t n_cells = 31 + 3 * nj;  // the "%.10g" cells of a row
+  std::vector<char> row(400 + 18 * n_cells);
+  // Many cells repeat the row above bit for bit (a static obstacle's 12 columns, the nominal while
+  // holding, zero forces without contact): the text of each column's last value is kept and copied,
+  // which prints the same bytes as formatting it again (-0 and 0 differ in their bits) at a tenth of
+  // the cost. Formatting was ~30 % of a 6 s run's instructions.
+  struct LastCell {
+    std::uint64_t bits = 0;
+    std::uint8_t size = 0;  // 0 = none yet
+    char text[23];
+  };
+  std::vector<LastCell> last(n_cells);
   for (std::size_t i = 0; i < r.ticks.size(); i += static_cast<std::size_t>(decimation)) {
     if ((i & 4095u) == 0) io::ThrowIfStopRequested();  // SIGINT/SIGTERM: stop writing (stop_signal.h)
     const TickSample& k = r.ticks[i];
     char* p = row.data();
     char* const end = row.data() + row.size();
+    LastCell* cell = last.data();
     auto put = [&](double v) {
       *p++ = ',';
-      p = FormatGeneral10(p, end, v);
+      std::uint64_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      LastCell& c = *cell++;
+      if (c.size != 0 && c.bits == bits) {
+        std::memcpy(p, c.text, c.size);
+        p += c.size;
+        return;
+      }
+      char* const q = FormatGeneral10(p, end, v);
+      c.bits = bits;
+      c.size = static_cast<std::uint8_t>(q - p);
+      std::memcpy(c.text, p, c.size);
+      p = q;
     };
     p = FormatFixed6(p, end, k.t);
     for (const Eigen::Vector3d* v : {&k.sn, &k.sd, &k.s, &k.f_meas, &k.f_true, &k.f_obstacle})
@@ -302,6 +328,7 @@ void WriteTimeseriesCsv(std::ostream& os, const RunRecord& r, int decimation) {
     for (const Eigen::Vector3d* v : {&k.obstacle_position, &k.obstacle_velocity, &k.obstacle_rotation,
                                      &k.obstacle_angular_velocity})
       for (int a = 0; a < 3; ++a) put((*v)[a]);
+    REFSHAPE_DEMAND(cell == last.data() + n_cells);  // every cell has its own column's memory
     *p++ = '\n';
     os.write(row.data(), p - row.data());
   }

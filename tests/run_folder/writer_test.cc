@@ -146,6 +146,53 @@ TEST(TimeseriesCsv, NumbersAreWhatPrintfPrintsByteForByte) {
   EXPECT_EQ(body, PrintfTimeseries(r));
 }
 
+// The writer copies a cell's text when its value repeats the row above bit for bit: cells that
+// repeat, flip between 0 and -0, or between neighbouring doubles, still print what printf prints.
+TEST(TimeseriesCsv, RepeatedAndNearlyRepeatedCellsAreWhatPrintfPrints) {
+  std::mt19937_64 rng(777);
+  const double a = 0.1, b = std::nextafter(0.1, 1.0);  // the same text at 10 digits, other bits
+  const double pool[] = {0.0, -0.0, a, b, 1e-300, -2.5, std::numeric_limits<double>::quiet_NaN(),
+                         12345.678901234};
+  RunRecord r;
+  r.joint_names = {"a1", "a2"};
+  r.Resize(600);
+  auto pick = [&](double previous) { return rng() % 3 == 0 ? pool[rng() % std::size(pool)] : previous; };
+  for (std::size_t i = 0; i < r.ticks.size(); ++i) {
+    TickSample& k = r.ticks[i];
+    const TickSample& before = r.ticks[i == 0 ? 0 : i - 1];
+    k.t = 0.001 * static_cast<double>(i);
+    for (int v = 0; v < 10; ++v) {
+      Eigen::Vector3d* const mine[] = {&k.sn, &k.sd, &k.s, &k.f_meas, &k.f_true, &k.f_obstacle,
+                                       &k.obstacle_position, &k.obstacle_velocity, &k.obstacle_rotation,
+                                       &k.obstacle_angular_velocity};
+      const Eigen::Vector3d* const theirs[] = {&before.sn, &before.sd, &before.s, &before.f_meas,
+                                               &before.f_true, &before.f_obstacle, &before.obstacle_position,
+                                               &before.obstacle_velocity, &before.obstacle_rotation,
+                                               &before.obstacle_angular_velocity};
+      for (int c = 0; c < 3; ++c) (*mine[v])[c] = pick((*theirs[v])[c]);
+    }
+    k.penetration = pick(before.penetration);
+  }
+  for (std::vector<double>* v : {&r.q, &r.q_ref, &r.tau})
+    for (std::size_t j = 0; j < v->size(); ++j) (*v)[j] = pick(j >= 2 ? (*v)[j - 2] : 0.0);
+  std::ostringstream written;
+  WriteTimeseriesCsv(written, r, 1);
+  const std::string text = written.str();
+  EXPECT_EQ(text.substr(text.find('\n') + 1), PrintfTimeseries(r));
+  // With decimation the row above is the last row written, not the tick before.
+  std::ostringstream every3;
+  WriteTimeseriesCsv(every3, r, 3);
+  RunRecord kept;
+  kept.joint_names = r.joint_names;
+  for (std::size_t i = 0; i < r.ticks.size(); i += 3) {
+    kept.ticks.push_back(r.ticks[i]);
+    for (const auto& [from, to] : {std::pair{&r.q, &kept.q}, {&r.q_ref, &kept.q_ref}, {&r.tau, &kept.tau}})
+      to->insert(to->end(), from->begin() + static_cast<long>(2 * i), from->begin() + static_cast<long>(2 * i + 2));
+  }
+  const std::string text3 = every3.str();
+  EXPECT_EQ(text3.substr(text3.find('\n') + 1), PrintfTimeseries(kept));
+}
+
 TEST(Crc32, IsTheStandardCrc32) {
   // The check value of CRC-32 (ISO-HDLC, as zlib, gzip and PNG use it).
   EXPECT_EQ(DigestBytes("123456789").crc32, 0xcbf43926u);

@@ -262,6 +262,7 @@ TEST(RobotModel, ChainPassesEqualKdlsTreeSolversBitForBit) {
   RobotModelOptions options;
   options.X_WB = SkewBase();
   const RobotModel a(chain, options), b(tree, options);
+  const RobotModel c(chain);  // at the identity base: PointPosition is then X_BL p_LP, no X_WB product
   ASSERT_EQ(a.num_dofs(), 7);
   ASSERT_EQ(b.num_dofs(), 7);
   std::mt19937_64 rng(1414);
@@ -290,7 +291,10 @@ TEST(RobotModel, ChainPassesEqualKdlsTreeSolversBitForBit) {
       // The tree's FK and Jacobian solvers compose in another order: equal to round-off only.
       EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 1e-15) << trial << " link " << link;
       EXPECT_LT((Ja - Jb).cwiseAbs().maxCoeff(), 1e-14) << trial << " link " << link;
-      EXPECT_EQ(pa, a.PointPosition(q, link, p_LP));  // KDL's chain FK solver's frame, bit for bit
+      Eigen::Vector3d pc;
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Jc(3, 7);
+      c.PointPositionAndJacobian(q, link, p_LP, &pc, Jc);
+      EXPECT_EQ(pc, c.PointPosition(q, link, p_LP)) << trial << " link " << link;  // KDL's chain FK, bit for bit
     }
   }
 }
