@@ -128,6 +128,12 @@ TEST_F(ModelRealTime, RobotModelQueriesDoNotAllocate) {
     EXPECT_EQ(CountAllocations([&](int i) { q(0) = 1e-3 * i; sink += m->PointPosition(q, 0, p).x(); }), 0);
     EXPECT_EQ(CountAllocations([&](int i) { q(0) = 1e-3 * i; m->MassMatrix(q, H); sink += H(0, 0); }), 0);
     EXPECT_EQ(CountAllocations([&](int i) { q(0) = 1e-3 * i; m->InverseDynamics(q, q, zero, tau); sink += tau(0); }), 0);
+    Eigen::VectorXd bias = tau;
+    EXPECT_EQ(CountAllocations([&](int i) {
+                q(0) = 1e-3 * i;
+                m->InverseDynamicsAndBias(q, q, q, tau, bias);
+                sink += tau(0) + bias(0);
+              }), 0);
     EXPECT_TRUE(std::isfinite(sink));
   }
 }
