@@ -1,4 +1,5 @@
 #include "analysis/compare.h"
+#include "sweep/run_summary.h"
 
 #include <algorithm>
 #include <map>
@@ -8,6 +9,12 @@
 #include "refshape/io/yaml_reader.h"
 
 namespace refshape::experiments {
+
+std::string MarkdownCell(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
 
 namespace {
 
@@ -23,18 +30,6 @@ std::string Cell(const std::string& value, bool present, TableFormat f) {
   return f == TableFormat::kCsv ? ShortestNumberText(*v) : io::ShortNumberText(*v);
 }
 
-std::string CsvCell(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string MarkdownCell(const std::string& s) {
-  std::string out;
-  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
-  return out;
-}
 
 // Display width of UTF-8 text (code points; the units hold "·").
 std::size_t Width(const std::string& s) {

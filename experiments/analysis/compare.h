@@ -22,4 +22,7 @@ TableFormat ParseTableFormat(const std::string& name);
 
 std::string CompareTable(const std::vector<AnalysedRun>& runs, TableFormat format);
 
+// A Markdown table cell: `|` escaped.
+std::string MarkdownCell(const std::string& s);
+
 }  // namespace refshape::experiments

@@ -484,7 +484,7 @@ std::string SweepSummary(const PlotOptions& o, const std::string& csv_name, cons
          o.out;
 }
 
-std::string SweepSpec(const PlotOptions& o, std::string* summary) {
+std::string SweepPlotSpec(const PlotOptions& o, std::string* summary) {
   const fs::path dir = o.inputs[0];
   const SweepTable t = ReadSweep(dir);
   const std::string csv_name = (dir / "summary.csv").string();
@@ -533,7 +533,7 @@ std::string PlotSpecJson(const PlotOptions& o, std::string* summary) {
   if (o.inputs.size() == 1 && IsSweepFolder(o.inputs[0])) {
     if (o.from || o.to)
       throw InputError({}, "--from/--to are for run folders; allowed: --from/--to with RUN_DIR...");
-    return SweepSpec(o, summary);
+    return SweepPlotSpec(o, summary);
   }
   if (o.log_x) throw InputError({}, "--log-x is for a sweep folder; allowed: --log-x with one SWEEP_DIR");
   return TracesSpec(o, summary);

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "analysis/run_set.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"
@@ -24,13 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string Shortest(double v) {
-  char buf[40];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 std::string Fmt(double v, const char* fmt = "%.4g") {
   if (!std::isfinite(v)) return "n/a";
@@ -541,7 +536,7 @@ Headline HeadlineCount(const std::vector<ClaimResult>& claims) {
 namespace {
 
 std::string JsonNumber(const std::optional<double>& v) {
-  return v && std::isfinite(*v) ? Shortest(*v) : std::string("null");
+  return v && std::isfinite(*v) ? ShortestNumberText(*v) : std::string("null");
 }
 
 // A YAML node (read from a JSON file) as JSON: a plain scalar that is a number, true, false or null
@@ -554,7 +549,7 @@ std::string NodeJson(const YAML::Node& n, const std::string& indent) {
       if (s == "true" || s == "false" || s == "null") return s;
       double v = 0;
       const std::from_chars_result r = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v)) return Shortest(v);
+      if (r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v)) return ShortestNumberText(v);
     }
     return run_folder::JsonString(s);
   }

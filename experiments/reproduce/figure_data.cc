@@ -16,6 +16,7 @@
 #include "refshape/io/stop_signal.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/schema.h"
+#include "sweep/run_summary.h"
 #include "sweep/summary_stats.h"
 
 namespace refshape::experiments {
@@ -23,11 +24,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::string kV = "trajectory.contact_velocity";
 
 // The shortest text that reads back as the same double; "" for NaN or infinity (an empty cell).
-std::string Num(double v) {
+std::string CellNumber(double v) {
   if (!std::isfinite(v)) return "";
   char buf[32];
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
@@ -37,12 +36,6 @@ std::string Num(double v) {
 bool Same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)}); }
 
 // A summary cell as a CSV cell (quoted when it must be: a status may hold a comma).
-std::string CsvCell(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 struct Writer {
   std::ostringstream os;
@@ -169,12 +162,12 @@ void StatHeader(const std::string& metric, std::vector<std::string>* header) {
 
 void StatCells(const Stat& st, std::vector<std::string>* cells) {
   const bool interval = st.s.n >= 2;
-  cells->push_back(Num(st.mean));
-  cells->push_back(interval ? Num(st.s.ci95_low) : "");
-  cells->push_back(interval ? Num(st.s.ci95_high) : "");
+  cells->push_back(CellNumber(st.mean));
+  cells->push_back(interval ? CellNumber(st.s.ci95_low) : "");
+  cells->push_back(interval ? CellNumber(st.s.ci95_high) : "");
   cells->push_back(std::to_string(st.s.n));
-  cells->push_back(Num(st.band_low));
-  cells->push_back(Num(st.band_high));
+  cells->push_back(CellNumber(st.band_low));
+  cells->push_back(CellNumber(st.band_high));
 }
 
 // The stage a figure's claims read (the first claim of `figure`), else the stage named `fallback`.
@@ -224,7 +217,7 @@ void WriteSweepFigure(const ProtocolStage& stage, const std::vector<std::string>
   w.Row(header);
   for (const std::vector<KeyValue>& point : Points(nominal)) {
     std::vector<std::string> cells;
-    for (const KeyValue& kv : point) cells.push_back(Num(kv.second));
+    for (const KeyValue& kv : point) cells.push_back(CellNumber(kv.second));
     std::vector<Stat> stats;
     for (const std::string& m : metrics) stats.push_back(Describe(nominal, band, point, m, false));
     const Stat any = metrics.empty() ? Describe(nominal, band, point, "status", false) : stats.front();
@@ -304,17 +297,17 @@ void WriteTraces(const Sweep& nominal, std::size_t row, const ReportInputs& in, 
     if (since < -0.1 - 1e-9 || since > 1.0 + 1e-9) continue;
     const Eigen::Vector3d f(ts.data[1][i], ts.data[2][i], ts.data[3][i]);
     const Eigen::Vector3d ft(ts.data[4][i], ts.data[5][i], ts.data[6][i]);
-    std::vector<std::string> cells = {Num(ts.data[0][i]), Num(since), Num(f.x()), Num(f.y()), Num(f.z()),
-                                      Num(f.cwiseAbs().maxCoeff()), Num(f.norm()), Num(ft.x()), Num(ft.y()),
-                                      Num(ft.z()), Num(ft.norm())};
+    std::vector<std::string> cells = {CellNumber(ts.data[0][i]), CellNumber(since), CellNumber(f.x()), CellNumber(f.y()), CellNumber(f.z()),
+                                      CellNumber(f.cwiseAbs().maxCoeff()), CellNumber(f.norm()), CellNumber(ft.x()), CellNumber(ft.y()),
+                                      CellNumber(ft.z()), CellNumber(ft.norm())};
     const bool after_detect = id < n && i >= id;
     const Eigen::Vector3d d = after_detect ? Eigen::Vector3d(s(i) - s(id)) : Eigen::Vector3d::Zero();
     const double along = d.dot(normal);
-    cells.push_back(after_detect ? Num(d.norm()) : "");
-    cells.push_back(after_detect && has_normal ? Num(along) : "");
-    cells.push_back(i >= ic && has_normal ? Num((s(i) - s(ic)).dot(normal)) : "");
-    cells.push_back(after_detect && has_normal ? Num((d - along * normal).norm()) : "");
-    cells.push_back(Num(ts.data[10][i]));
+    cells.push_back(after_detect ? CellNumber(d.norm()) : "");
+    cells.push_back(after_detect && has_normal ? CellNumber(along) : "");
+    cells.push_back(i >= ic && has_normal ? CellNumber((s(i) - s(ic)).dot(normal)) : "");
+    cells.push_back(after_detect && has_normal ? CellNumber((d - along * normal).norm()) : "");
+    cells.push_back(CellNumber(ts.data[10][i]));
     w.Row(cells);
   }
   w.Save(in, file);
@@ -325,39 +318,39 @@ void WriteHumanContactFigure(const Protocol& p, const ProtocolStage& stage, cons
   // The traces: per contact velocity, the first ok replicate's run.
   std::vector<double> velocities;
   for (std::size_t r = 0; r < nominal.t.rows.size(); ++r) {
-    const double v = nominal.t.Number(r, kV);
+    const double v = nominal.t.Number(r, kVelocityKey);
     if (std::isfinite(v) && std::none_of(velocities.begin(), velocities.end(), [&](double u) { return Same(u, v); }))
       velocities.push_back(v);
   }
   for (double v : velocities) {
     std::size_t best = nominal.t.rows.size();
     for (std::size_t r = 0; r < nominal.t.rows.size(); ++r) {
-      if (!Same(nominal.t.Number(r, kV), v) || !Ok(nominal.t, r)) continue;
+      if (!Same(nominal.t.Number(r, kVelocityKey), v) || !Ok(nominal.t, r)) continue;
       // The lowest replicate (rows are in index order: without a replicate column, the first).
       if (best == nominal.t.rows.size() || nominal.t.Number(r, "replicate") < nominal.t.Number(best, "replicate"))
         best = r;
     }
     if (best == nominal.t.rows.size()) {
       std::fprintf(stderr, "refshape reproduce: warning: %s: no ok run at %s m/s: no fig6_%s.csv\n",
-                   nominal.dir.c_str(), Num(v).c_str(), Num(v).c_str());
+                   nominal.dir.c_str(), CellNumber(v).c_str(), CellNumber(v).c_str());
       continue;
     }
-    WriteTraces(nominal, best, in, "fig6_" + Num(v) + ".csv");
+    WriteTraces(nominal, best, in, "fig6_" + CellNumber(v) + ".csv");
   }
   // The claims' readings at their points.
   Writer w;
-  w.Row({"claim", "role", kV, "metric", "primary", "magnitude", "paper", "tolerance", "mean", "ci95_low",
+  w.Row({"claim", "role", kVelocityKey, "metric", "primary", "magnitude", "paper", "tolerance", "mean", "ci95_low",
          "ci95_high", "n", "band_low", "band_high"});
   for (const ProtocolClaim& c : p.claims) {
     if (c.stage != stage.name) continue;
     double v = kNaN;
     for (const KeyValue& kv : c.where)
-      if (kv.first == kV) v = kv.second;
+      if (kv.first == kVelocityKey) v = kv.second;
     for (const Reading& r : c.readings) {
       const Stat st = Describe(nominal, band, c.where, r.metric, r.magnitude);
-      std::vector<std::string> cells = {CsvCell(c.id), ClaimRoleName(c.role), Num(v), r.metric, r.primary ? "1" : "0",
-                                        r.magnitude ? "1" : "0", c.paper ? Num(*c.paper) : "",
-                                        c.tolerance ? Num(*c.tolerance) : ""};
+      std::vector<std::string> cells = {CsvCell(c.id), ClaimRoleName(c.role), CellNumber(v), r.metric, r.primary ? "1" : "0",
+                                        r.magnitude ? "1" : "0", c.paper ? CellNumber(*c.paper) : "",
+                                        c.tolerance ? CellNumber(*c.tolerance) : ""};
       StatCells(st, &cells);  // mean, ci95_low, ci95_high, n, band_low, band_high (the header's order)
       w.Row(cells);
     }
@@ -369,7 +362,7 @@ void WriteHumanContactFigure(const Protocol& p, const ProtocolStage& stage, cons
 void WriteStrategies(const ProtocolStage& stage, const ReportInputs& in) {
   const Sweep s = ReadSweep(in.out / stage.name, true);
   const std::vector<std::string> names = {
-      "obstacle.type", kV, "strategy.type", "status", "peak_force_true_robot", "peak_force_measured", "impulse",
+      "obstacle.type", kVelocityKey, "strategy.type", "status", "peak_force_true_robot", "peak_force_measured", "impulse",
       "disp_3d_from_detect", "disp_normal_from_touch", "recontacts", "time_to_rest",
       "iso15066.transient_force_margin", "iso15066.transient_pressure_margin",
       "iso15066.quasi_static_force_margin", "iso15066.quasi_static_pressure_margin"};
@@ -426,7 +419,7 @@ void WritePareto(const ProtocolClaim& claim, const ProtocolStage& stage, const R
   for (const char* h : {"on_front", "knee", "knee_on_edge", "paper_point"}) header.push_back(h);
   w.Row(header);
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    std::vector<std::string> cells = {Num(pts[i].k), Num(pts[i].ko), std::to_string(force[i].runs),
+    std::vector<std::string> cells = {CellNumber(pts[i].k), CellNumber(pts[i].ko), std::to_string(force[i].runs),
                                       std::to_string(force[i].ok)};
     StatCells(force[i], &cells);
     StatCells(disp[i], &cells);

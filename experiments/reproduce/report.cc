@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "analysis/compare.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/stop_signal.h"
 #include "refshape/io/csv.h"
@@ -23,7 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string F(double v, const char* fmt = "%.4g") {
   if (!std::isfinite(v)) return "n/a";
@@ -33,11 +33,6 @@ std::string F(double v, const char* fmt = "%.4g") {
 }
 
 // `|` inside a Markdown table cell.
-std::string MarkdownCell(const std::string& s) {
-  std::string out;
-  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
-  return out;
-}
 
 std::vector<double> Ranks(const std::vector<double>& v) {
   std::vector<std::size_t> idx(v.size());
@@ -116,7 +111,6 @@ int MarkParetoFront(std::vector<ParetoPoint>& pts) {
 
 namespace {
 
-const std::string kV = "trajectory.contact_velocity";
 // The strategy table's quantities (schema.h names): the true force on the whole robot (not the
 // sensors' force of the claims) and the 3-D displacement from detection.
 const std::string kDisp = "disp_3d_from_detect";
@@ -125,7 +119,7 @@ const std::string kRobotForce = "peak_force_true_robot";
 // The first cells of a run's row in the Fig. 6 tables: the speed, and the replicate when the stage
 // has replicates (summary.csv's `replicate` column), and the status when it is not ok.
 std::string RunCells(const io::CsvText& t, std::size_t r) {
-  std::string s = t.Text(r, kV);
+  std::string s = t.Text(r, kVelocityKey);
   if (t.Column("replicate") >= 0) s += " | " + t.Text(r, "replicate");
   if (t.Text(r, "status") != "ok") s += " (" + MarkdownCell(t.Text(r, "status")) + ")";
   return s;
@@ -211,7 +205,7 @@ std::string StrategyTable(const io::CsvText& t) {
       return std::isfinite(m) ? Percent(m) + (phase == "transient" ? " (transient)" : " (quasi-static)")
                               : std::string("-");
     };
-    table << "| " << t.Text(r, "obstacle.type") << " | " << t.Text(r, kV) << " | "
+    table << "| " << t.Text(r, "obstacle.type") << " | " << t.Text(r, kVelocityKey) << " | "
           << t.Text(r, "strategy.type") << " | " << F(t.Number(r, kRobotForce), "%.2f") << " | "
           << F(t.Number(r, "impulse"), "%.3f") << " | " << F(t.Number(r, kDisp), "%.4f") << " | "
           << F(t.Number(r, "disp_normal_from_touch"), "%+.4f") << " | " << t.Text(r, "recontacts") << " | "

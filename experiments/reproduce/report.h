@@ -4,12 +4,17 @@
 
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "reproduce/protocol.h"
 
 namespace refshape::experiments {
+
+// Shared by the report's parts (claims.cc, figure_data.cc, report.cc).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline const std::string kVelocityKey = "trajectory.contact_velocity";  // the speed axis of every stage
 
 // Spearman's rank correlation of two equally long series (ties get their mean rank); NaN pairs are
 // dropped; NaN if fewer than 3 pairs remain.

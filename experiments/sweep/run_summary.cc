@@ -64,6 +64,12 @@ std::string ShortestNumberText(const std::string& text) {
   return r.ec == std::errc() ? std::string(buf, r.ptr) : text;
 }
 
+std::string CsvCell(const std::string& cell) {
+  std::string out;
+  AppendCsvCell(out, cell);
+  return out;
+}
+
 void AppendCsvCell(std::string& out, const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) {
     out += s;

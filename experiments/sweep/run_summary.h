@@ -38,6 +38,8 @@ std::string ShortestNumberText(const std::string& text);
 
 // One CSV cell, quoted (RFC 4180) only when it has to be.
 void AppendCsvCell(std::string& out, const std::string& cell);
+// The same cell as a string.
+std::string CsvCell(const std::string& cell);
 
 // One run's metrics, flattened in file order; a value is the number as written, or "" for null.
 struct FlatMetrics {
