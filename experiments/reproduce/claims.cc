@@ -26,15 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 
 
-
-std::string Fmt(double v, const char* fmt = "%.4g") {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
-std::string Percent(double relative, const char* fmt = "%+.1f") { return Fmt(100.0 * relative, fmt) + " %"; }
+std::string Percent(double relative, const char* fmt = "%+.1f") { return ReportNumber(100.0 * relative, fmt) + " %"; }
 
 // The axis values of a summary and of the protocol are the same doubles written as their shortest
 // text; the slack only absorbs a value typed with more digits than it has.
@@ -146,18 +138,18 @@ std::string Unit(const std::string& metric) {
 }
 
 std::string WithUnit(double v, const std::string& unit) {
-  return Fmt(v) + (unit.empty() || unit == "1" ? "" : " " + unit);
+  return ReportNumber(v) + (unit.empty() || unit == "1" ? "" : " " + unit);
 }
 
 std::string WhereText(const std::vector<KeyValue>& where) {
   std::string s;
-  for (const KeyValue& kv : where) s += (s.empty() ? "" : ", ") + kv.first + " = " + Fmt(kv.second, "%.6g");
+  for (const KeyValue& kv : where) s += (s.empty() ? "" : ", ") + kv.first + " = " + ReportNumber(kv.second, "%.6g");
   return s.empty() ? "every point" : s;
 }
 
 std::string ValuesText(const std::vector<double>& v) {
   std::string s;
-  for (double x : v) s += (s.empty() ? "" : ", ") + Fmt(x, "%.6g");
+  for (double x : v) s += (s.empty() ? "" : ", ") + ReportNumber(x, "%.6g");
   return "{" + s + "}";
 }
 
@@ -259,7 +251,7 @@ void EvaluateValue(const Protocol& p, const ProtocolClaim& claim, const Reading&
                    Tables& tables, ClaimResult* c) {
   const double paper = claim.paper.value_or(kNaN);
   const double tol = claim.tolerance.value_or(kNaN);
-  c->rule = "PASS iff |ours - paper| <= " + Fmt(100 * tol, "%.4g") + " % of |paper| (ours: the mean over seeds of " +
+  c->rule = "PASS iff |ours - paper| <= " + ReportNumber(100 * tol, "%.4g") + " % of |paper| (ours: the mean over seeds of " +
             ReadingText(reading) + " at " + WhereText(claim.where) + ")";
   const Table& t = tables.Get(in.out / claim.stage / "summary.csv");
   if (!t.csv) {
@@ -342,7 +334,7 @@ void EvaluateTrend(const Protocol& p, const ProtocolClaim& claim, const Reading&
   c->rule = "d = mean of " + ReadingText(reading) + " over the plateau " + tr.axis + " " + ValuesText(tr.plateau) +
             " minus over the low end " + ValuesText(tr.low_end) + " (every seed; " + WhereText(claim.where) +
             "); PASS iff d is " + dir + " than 0 with its Welch 95 % interval excluding 0 and |d| >= " +
-            Fmt(100 * tr.min_effect, "%.4g") + " % of |low-end mean|";
+            ReportNumber(100 * tr.min_effect, "%.4g") + " % of |low-end mean|";
   const Table& t = tables.Get(in.out / claim.stage / "summary.csv");
   if (!t.csv) {
     c->rule += "; FAIL: the stage " + claim.stage + " has no summary.csv (not run)";
@@ -428,7 +420,7 @@ void EvaluatePareto(const ProtocolClaim& claim, const ReportInputs& in, Tables& 
   c->paper.reset();
   c->magnitude = false;
   c->unit = "1";
-  c->rule = "PASS iff " + WhereText(pt.point) + " is within " + Fmt(pt.max_distance, "%.4g") +
+  c->rule = "PASS iff " + WhereText(pt.point) + " is within " + ReportNumber(pt.max_distance, "%.4g") +
             " of the Pareto front of the grid in (" + pt.force_metric + ", " + pt.displacement_metric +
             ") (both minimised, each normalised by its range over the grid; the mean over seeds at each point)";
   const Table& t = tables.Get(in.out / claim.stage / "summary.csv");
@@ -491,7 +483,7 @@ void EvaluatePareto(const ProtocolClaim& claim, const ReportInputs& in, Tables& 
         lo = std::min(lo, k[j]);
         hi = std::max(hi, k[j]);
       }
-      at += (at.empty() ? "" : ", ") + pt.point[j].first + " = " + Fmt(v, "%.6g");
+      at += (at.empty() ? "" : ", ") + pt.point[j].first + " = " + ReportNumber(v, "%.6g");
       if (lo < hi && (v == lo || v == hi))
         edge += (edge.empty() ? "" : ", ") + pt.point[j].first + (v == lo ? " at its smallest" : " at its largest");
     }
@@ -674,10 +666,10 @@ std::string ReproductionSummaryMarkdown(const fs::path& claims_json) {
       const std::string unit = TextOf(c["unit"]);
       std::string ours = ValueCell(NumberOf(c["ours"]), unit);
       if (NumberOf(c["ours_low"]) && NumberOf(c["ours_high"]))
-        ours += " [" + Fmt(*NumberOf(c["ours_low"])) + ", " + Fmt(*NumberOf(c["ours_high"])) + "]";
+        ours += " [" + ReportNumber(*NumberOf(c["ours_low"])) + ", " + ReportNumber(*NumberOf(c["ours_high"])) + "]";
       std::string band = "-";
       if (NumberOf(c["band_low"]) && NumberOf(c["band_high"]))
-        band = "[" + Fmt(*NumberOf(c["band_low"])) + ", " + Fmt(*NumberOf(c["band_high"])) + "]";
+        band = "[" + ReportNumber(*NumberOf(c["band_low"])) + ", " + ReportNumber(*NumberOf(c["band_high"])) + "]";
       const std::string holds = TextOf(c["holds_across_band"]);
       const std::optional<double> err = NumberOf(c["signed_error"]), tol = NumberOf(c["tolerance"]);
       const bool pass = TextOf(c["result"]) == "PASS";
@@ -685,7 +677,7 @@ std::string ReproductionSummaryMarkdown(const fs::path& claims_json) {
          << (std::string(role) == "calibration" ? "calibration target (fitted, not counted)" : role) << " | `"
          << TextOf(c["reading"]) << "`" << (TextOf(c["magnitude"]) == "true" ? " (magnitude)" : "") << " | "
          << ValueCell(NumberOf(c["paper"]), unit) << " | " << ours << " | " << (err ? Percent(*err) : "-") << " | "
-         << (tol ? "±" + Fmt(100 * *tol, "%.4g") + " %" : "-") << " | " << band << " | "
+         << (tol ? "±" + ReportNumber(100 * *tol, "%.4g") + " %" : "-") << " | " << band << " | "
          << (holds == "true" ? "yes" : holds == "false" ? "no" : "-") << " | " << (pass ? "PASS" : "**FAIL**")
          << " |\n";
     }

@@ -22,15 +22,15 @@
 namespace refshape::experiments {
 namespace fs = std::filesystem;
 
-namespace {
-
-
-std::string F(double v, const char* fmt = "%.4g") {
+std::string ReportNumber(double v, const char* fmt) {
   if (!std::isfinite(v)) return "n/a";
   char buf[48];
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
 }
+
+namespace {
+
 
 // `|` inside a Markdown table cell.
 
@@ -142,7 +142,7 @@ double WorseIsoMargin(const io::CsvText& t, std::size_t r, const std::string& wh
   return worst;
 }
 
-std::string Percent(double margin) { return std::isfinite(margin) ? F(100 * margin, "%.1f") + " %" : "-"; }
+std::string MarginPercent(double margin) { return std::isfinite(margin) ? ReportNumber(100 * margin, "%.1f") + " %" : "-"; }
 
 // The human-contact runs against ISO/TS 15066 (lower arm): each phase's force and pressure with its
 // limit and margin.
@@ -155,10 +155,10 @@ std::string IsoTable(const io::CsvText& t) {
       const std::string k = std::string("iso15066.") + p;
       if (!std::isfinite(t.Number(r, k + "_force"))) continue;  // no contact in this phase
       md << "| " << RunCells(t, r) << " | " << (std::string(p) == "transient" ? "transient" : "quasi-static") << " | "
-         << F(t.Number(r, k + "_force"), "%.3f") << " | " << F(t.Number(r, k + "_force_limit"), "%.0f") << " | "
-         << Percent(t.Number(r, k + "_force_margin")) << " | " << F(1e-3 * t.Number(r, k + "_pressure"), "%.1f")
-         << " | " << F(1e-3 * t.Number(r, k + "_pressure_limit"), "%.0f") << " | "
-         << Percent(t.Number(r, k + "_pressure_margin")) << " |\n";
+         << ReportNumber(t.Number(r, k + "_force"), "%.3f") << " | " << ReportNumber(t.Number(r, k + "_force_limit"), "%.0f") << " | "
+         << MarginPercent(t.Number(r, k + "_force_margin")) << " | " << ReportNumber(1e-3 * t.Number(r, k + "_pressure"), "%.1f")
+         << " | " << ReportNumber(1e-3 * t.Number(r, k + "_pressure_limit"), "%.0f") << " | "
+         << MarginPercent(t.Number(r, k + "_pressure_margin")) << " |\n";
     }
   return md.str();
 }
@@ -181,7 +181,7 @@ std::string DisplacementReadings(const io::CsvText& t) {
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     md << "| " << RunCells(t, r) << " |";
     for (const std::string& name : readings)  // a sign only where the reading has one
-      md << " " << F(1e3 * t.Number(r, name), name.find("_normal_") != std::string::npos ? "%+.2f" : "%.2f") << " |";
+      md << " " << ReportNumber(1e3 * t.Number(r, name), name.find("_normal_") != std::string::npos ? "%+.2f" : "%.2f") << " |";
     md << "\n";
   }
   return md.str();
@@ -202,14 +202,14 @@ std::string StrategyTable(const io::CsvText& t) {
     const double force_margin = WorseIsoMargin(t, r, "force", &force_phase);
     const double pressure_margin = WorseIsoMargin(t, r, "pressure", &pressure_phase);
     auto with_phase = [](double m, const std::string& phase) {
-      return std::isfinite(m) ? Percent(m) + (phase == "transient" ? " (transient)" : " (quasi-static)")
+      return std::isfinite(m) ? MarginPercent(m) + (phase == "transient" ? " (transient)" : " (quasi-static)")
                               : std::string("-");
     };
     table << "| " << t.Text(r, "obstacle.type") << " | " << t.Text(r, kVelocityKey) << " | "
-          << t.Text(r, "strategy.type") << " | " << F(t.Number(r, kRobotForce), "%.2f") << " | "
-          << F(t.Number(r, "impulse"), "%.3f") << " | " << F(t.Number(r, kDisp), "%.4f") << " | "
-          << F(t.Number(r, "disp_normal_from_touch"), "%+.4f") << " | " << t.Text(r, "recontacts") << " | "
-          << F(t.Number(r, "time_to_rest"), "%.2f") << " | " << with_phase(force_margin, force_phase) << " | "
+          << t.Text(r, "strategy.type") << " | " << ReportNumber(t.Number(r, kRobotForce), "%.2f") << " | "
+          << ReportNumber(t.Number(r, "impulse"), "%.3f") << " | " << ReportNumber(t.Number(r, kDisp), "%.4f") << " | "
+          << ReportNumber(t.Number(r, "disp_normal_from_touch"), "%+.4f") << " | " << t.Text(r, "recontacts") << " | "
+          << ReportNumber(t.Number(r, "time_to_rest"), "%.2f") << " | " << with_phase(force_margin, force_phase) << " | "
           << with_phase(pressure_margin, pressure_phase)
           << (t.Text(r, "status") == "ok" ? "" : " (" + t.Text(r, "status") + ")") << " |\n";
   }
@@ -231,11 +231,11 @@ std::string PlantDescription(const fs::path& sweep_dir) {
     << "` in `" << sc.robot.parent_path().filename().string() << "` (hand: rigid parts "
     << (sc.hand.rigid == sim::RigidParts::kLumped ? "lumped into one body" : "one body per link") << ", fingers "
     << (sc.hand.fingers == sim::FingerMode::kFrozen ? "frozen" : "compliant") << "); the embedded controller `"
-    << sim::ControllerTypeName(sc.controller.type) << "` at " << F(1.0 / sc.physics.dt, "%.0f")
-    << " Hz on its own KDL model, differential IK; sensors sampled at " << F(sc.sensor.rate, "%g") << " Hz, "
-    << (sc.sensor.filter > 0 ? "a first-order " + F(sc.sensor.filter, "%g") + " Hz filter" : std::string("no filter"))
-    << ", " << F(sc.sensor.delay * 1e3, "%g") << " ms delay, " << F(sc.sensor.resolution * 1e3, "%g")
-    << " mN resolution and " << F(sc.sensor.noise * 1e3, "%g") << " mN noise (`" << resolved.filename().string()
+    << sim::ControllerTypeName(sc.controller.type) << "` at " << ReportNumber(1.0 / sc.physics.dt, "%.0f")
+    << " Hz on its own KDL model, differential IK; sensors sampled at " << ReportNumber(sc.sensor.rate, "%g") << " Hz, "
+    << (sc.sensor.filter > 0 ? "a first-order " + ReportNumber(sc.sensor.filter, "%g") + " Hz filter" : std::string("no filter"))
+    << ", " << ReportNumber(sc.sensor.delay * 1e3, "%g") << " ms delay, " << ReportNumber(sc.sensor.resolution * 1e3, "%g")
+    << " mN resolution and " << ReportNumber(sc.sensor.noise * 1e3, "%g") << " mN noise (`" << resolved.filename().string()
     << "` of each run has every value).";
   return o.str();
 }
@@ -250,17 +250,17 @@ std::optional<io::CsvText> StageSummary(const fs::path& out, const std::string& 
 
 std::string WithUnit(const std::optional<double>& v, const std::string& unit) {
   if (!v) return "-";
-  return F(*v) + (unit.empty() || unit == "1" ? "" : " " + unit);
+  return ReportNumber(*v) + (unit.empty() || unit == "1" ? "" : " " + unit);
 }
 
 // One claim x reading as a row of its role's table.
 std::string ClaimRow(const ClaimResult& c) {
   std::ostringstream r;
   std::string ours = WithUnit(c.ours, c.unit);
-  if (c.ours_low && c.ours_high) ours += " [" + F(*c.ours_low) + ", " + F(*c.ours_high) + "]";
+  if (c.ours_low && c.ours_high) ours += " [" + ReportNumber(*c.ours_low) + ", " + ReportNumber(*c.ours_high) + "]";
   std::string band = "-";
   if (c.band_low && c.band_high) {
-    band = "[" + F(*c.band_low) + ", " + F(*c.band_high) + "]";
+    band = "[" + ReportNumber(*c.band_low) + ", " + ReportNumber(*c.band_high) + "]";
     std::string unknowns;
     for (const std::string& u : c.band_unknowns) unknowns += (unknowns.empty() ? "" : ", ") + u;
     if (!unknowns.empty()) band += " over " + unknowns;
@@ -268,8 +268,8 @@ std::string ClaimRow(const ClaimResult& c) {
   const std::string holds = !c.holds_across_band ? "-" : *c.holds_across_band ? "yes" : "**no**";
   r << "| " << c.id << " | " << (c.primary ? "**primary**" : "") << " | `" << c.reading << "`"
     << (c.magnitude ? " (magnitude)" : "") << " | " << WithUnit(c.paper, c.unit) << " | " << ours << " | "
-    << (c.signed_error ? F(100 * *c.signed_error, "%+.1f") + " %" : "-") << " | "
-    << (c.tolerance ? "±" + F(100 * *c.tolerance, "%.4g") + " %" : "-") << " | " << band << " | " << holds
+    << (c.signed_error ? ReportNumber(100 * *c.signed_error, "%+.1f") + " %" : "-") << " | "
+    << (c.tolerance ? "±" + ReportNumber(100 * *c.tolerance, "%.4g") + " %" : "-") << " | " << band << " | " << holds
     << " | " << c.n << " | " << (c.pass ? "PASS" : "**FAIL**") << " | " << MarkdownCell(c.rule) << " |\n";
   return r.str();
 }
@@ -350,9 +350,9 @@ void WriteReportMarkdown(const ReportInputs& in, const Protocol& protocol, const
   md << "# refshape reproduce: the paper's claims against the simulation\n\n"
      << "refshape " << in.tool_version << "; **" << h.Text() << "**; calibration targets are fitted and "
      << "listed apart, never counted. Scope: " << (in.scope == ProtocolScope::kFull ? "full" : "default")
-     << "; wall time " << F(in.wall_time, "%.1f") << " s";
+     << "; wall time " << ReportNumber(in.wall_time, "%.1f") << " s";
   for (std::size_t i = 0; i < in.stage_times.size(); ++i)
-    md << (i ? ", " : " (") << in.stage_times[i].first << " " << F(in.stage_times[i].second, "%.1f") << " s"
+    md << (i ? ", " : " (") << in.stage_times[i].first << " " << ReportNumber(in.stage_times[i].second, "%.1f") << " s"
        << (i + 1 == in.stage_times.size() ? ")" : "");
   md << ". Every number of the claims below is in claims.json beside this file; the protocol ("
      << protocol.file.filename().string() << ", docs/protocol.md) declared every reading, tolerance and band "

@@ -14,6 +14,8 @@ namespace refshape::experiments {
 
 // Shared by the report's parts (claims.cc, figure_data.cc, report.cc).
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// A number for report.md: printf's `fmt`, "n/a" when it is not finite.
+std::string ReportNumber(double v, const char* fmt = "%.4g");
 inline const std::string kVelocityKey = "trajectory.contact_velocity";  // the speed axis of every stage
 
 // Spearman's rank correlation of two equally long series (ties get their mean rank); NaN pairs are
