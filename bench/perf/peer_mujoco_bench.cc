@@ -12,8 +12,8 @@
 //    the wooden box, the reference shaper) and keeps its q_ref, one row per 1 ms tick.
 // 2. Build both worlds from the shipped files:
 //    - refshape: the Plant exactly as sim::Simulation builds it (the frozen hand lumped into link 7's
-//      Bullet body, the three sensor links their own fixed links: 11 bodies; dome material on the
-//      sensor links, the wooden box with its material).
+//      Bullet body, the three sensor links lumped into it too as contact links whose shapes keep
+//      their own dome material and reading: 8 bodies; the wooden box with its material).
 //    - MuJoCo: mj_loadXML of the shipped URDF with only the frozen hand joints rewritten as fixed
 //      joints (at refshape's frozen poses), plus a world link holding the robot base and the box;
 //      MuJoCo's URDF import (fusestatic) merges every fixed link into its parent, so the arm is
@@ -243,9 +243,10 @@ class BulletWorld {
     p.substeps = s.physics.substeps;
     p.solver_iterations = s.physics.solver_iterations;
     p.gravity = s.physics.gravity;
-    // As sim::Simulation: the rigid hand lumped into the flange, the sensor links their own bodies.
+    // As sim::Simulation: the rigid hand and the sensor links lumped into the flange, the sensors'
+    // shapes with their own material and reading (PhysicsConfig::contact_links).
     p.lump_rigid_links = s.hand.rigid == RigidParts::kLumped;
-    for (const SensorSpec& spec : w.profile.sensors) p.separate_links.push_back(spec.link);
+    for (const SensorSpec& spec : w.profile.sensors) p.contact_links.push_back(spec.link);
     return p;
   }
   Plant plant_;

@@ -141,15 +141,61 @@ double NormalVelocity(const btCollisionObject* o, const btVector3& p, const btVe
   return 0.0;
 }
 
-bool ApplyTissueLaw(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int,
-                    const btCollisionObjectWrapper* w1, int, int) {
-  const btCollisionObject* a = w0->getCollisionObject();
-  const btCollisionObject* b = w1->getCollisionObject();
-  const bool a_tissue = a->getCollisionFlags() & btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK;
-  const btCollisionObject* tissue_body = a_tissue ? a : b;
-  const btCollisionObject* other = a_tissue ? b : a;
-  auto* tissue = static_cast<TissueContact*>(tissue_body->getUserPointer());
-  if (!tissue) return false;
+// The user pointer of a robot collider whose compound shape holds the shapes of lumped contact links
+// (PhysicsConfig::contact_links): per child shape of the compound, the contact slot its points report
+// to and the object that carries its material (a contact link's material proxy; null: the collider's).
+struct ChildContacts {
+  std::vector<int> slot;
+  std::vector<const btCollisionObject*> material;
+};
+
+const ChildContacts* ChildContactsOf(const btCollisionObject* o) {
+  if (!btMultiBodyLinkCollider::upcast(o)) return nullptr;  // obstacles' user pointers are tissues
+  return static_cast<const ChildContacts*>(o->getUserPointer());
+}
+
+// The forearm's tissue (the only rigid body with a user pointer), or null.
+TissueContact* TissueOf(const btCollisionObject* o) {
+  if (btMultiBodyLinkCollider::upcast(o)) return nullptr;
+  return static_cast<TissueContact*>(o->getUserPointer());
+}
+
+// The object whose material governs a contact point on child shape `child` of o.
+const btCollisionObject* MaterialOf(const btCollisionObject* o, int child) {
+  const ChildContacts* cc = ChildContactsOf(o);
+  if (!cc || child < 0 || child >= static_cast<int>(cc->material.size())) return o;
+  const btCollisionObject* m = cc->material[static_cast<std::size_t>(child)];
+  return m ? m : o;
+}
+
+// The pair's material of a point as Bullet's narrow phase computes it for two colliders
+// (btManifoldResult::addContactPoint, through the same combiner callbacks), from the objects that
+// carry the two shapes' materials: a lumped contact link's point is what its own collider's would be.
+void CombineMaterials(btManifoldPoint& cp, const btCollisionObject* a, const btCollisionObject* b) {
+  cp.m_combinedFriction = gCalculateCombinedFrictionCallback(a, b);
+  cp.m_combinedRestitution = gCalculateCombinedRestitutionCallback(a, b);
+  cp.m_combinedRollingFriction = gCalculateCombinedRollingFrictionCallback(a, b);
+  cp.m_combinedSpinningFriction = gCalculateCombinedSpinningFrictionCallback(a, b);
+  if ((a->getCollisionFlags() | b->getCollisionFlags()) &
+      btCollisionObject::CF_HAS_CONTACT_STIFFNESS_DAMPING) {
+    cp.m_combinedContactDamping1 = gCalculateCombinedContactDampingCallback(a, b);
+    cp.m_combinedContactStiffness1 = gCalculateCombinedContactStiffnessCallback(a, b);
+    cp.m_contactPointFlags |= BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING;
+  } else {
+    cp.m_contactPointFlags &= ~BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING;
+  }
+}
+
+// a, b: the point's two colliders (body 0 and 1); ma, mb: the objects carrying their materials.
+void ApplyTissueLaw(btManifoldPoint& cp, const btCollisionObject* a, const btCollisionObject* b,
+                    const btCollisionObject* ma, const btCollisionObject* mb) {
+  TissueContact* tissue = TissueOf(a);
+  const btCollisionObject* other = mb;
+  if (!tissue) {
+    tissue = TissueOf(b);
+    other = ma;
+  }
+  if (!tissue) return;
   const bool other_compliant =
       other->getCollisionFlags() & btCollisionObject::CF_HAS_CONTACT_STIFFNESS_DAMPING;
   const double k_o = other_compliant ? other->getContactStiffness()
@@ -185,12 +231,26 @@ bool ApplyTissueLaw(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int
   cp.m_contactCFM = 1.0 / denom;
   cp.m_contactERP = delta0 > 0 ? (F0 + k_t * (delta0 - delta)) * h / (delta0 * denom) : 0.0;
   cp.m_contactPointFlags |= BT_CONTACT_FLAG_HAS_CONTACT_CFM | BT_CONTACT_FLAG_HAS_CONTACT_ERP;
+}
+
+// Bullet calls this for every point it adds or refreshes on a pair in which one collider has
+// CF_CUSTOM_MATERIAL_CALLBACK (the forearm; a robot collider holding lumped contact links), after
+// it has combined the two colliders' materials. The point's child indices (m_index0/1, of the
+// manifold's body 0 and 1, as the callback's wrappers) name the compound's child shape it lies on.
+bool OnContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int,
+                    const btCollisionObjectWrapper* w1, int, int) {
+  const btCollisionObject* a = w0->getCollisionObject();
+  const btCollisionObject* b = w1->getCollisionObject();
+  const btCollisionObject* ma = MaterialOf(a, cp.m_index0);
+  const btCollisionObject* mb = MaterialOf(b, cp.m_index1);
+  if (ma != a || mb != b) CombineMaterials(cp, ma, mb);
+  ApplyTissueLaw(cp, a, b, ma, mb);
   return true;
 }
 
-void InstallTissueLaw() {
+void InstallContactCallback() {
   static std::once_flag once;
-  std::call_once(once, [] { gContactAddedCallback = &ApplyTissueLaw; });
+  std::call_once(once, [] { gContactAddedCallback = &OnContactAdded; });
 }
 
 void ApplyMaterial(btCollisionObject* o, const ContactMaterial& m) {
@@ -313,6 +373,13 @@ struct Plant::Impl {
   std::vector<int> host;                 // per description link: the built link it is part of
   std::vector<Eigen::Isometry3d> X_HL;   // per description link: its frame in its host's link frame
   std::vector<int> built_slot;           // per built link: its description link (its contact slot)
+  // Per description link: the slot of its contact reading (its own for a built link and a lumped
+  // contact link, else that of the contact link or built link it is merged into).
+  std::vector<int> contact_owner;
+  // Per built link: the description link of each of its collision shapes, in compound child order.
+  std::vector<std::vector<int>> child_link;
+  // Per description link: the object carrying a lumped contact link's material (null for others).
+  std::vector<btCollisionObject*> material_proxy;
   std::vector<Mimic> mimic;
   std::vector<int> dof_joint;   // built joint index per dof
   std::vector<Servo> servos;    // joints held by the plant's own position loop (not dofs)
@@ -328,6 +395,8 @@ struct Plant::Impl {
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<btMultiBodyLinkCollider*> link_collider;  // per built link with geometry, else null
   std::vector<btMultiBodyLinkCollider*> body_collider;  // per built link: its collider or sentinel
+  std::vector<std::unique_ptr<btCollisionObject>> proxies;  // material proxies (never in the world)
+  std::vector<std::unique_ptr<ChildContacts>> child_contacts;  // colliders' user pointers
   std::vector<std::unique_ptr<btMultiBodyConstraint>> limits;  // joint limits and mimic gears
   std::vector<Obstacle> obstacles;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
@@ -500,24 +569,46 @@ struct Plant::Impl {
         throw std::invalid_argument("PhysicsConfig.separate_links: '" + name +
                                     "' is not a link of " + description.source +
                                     "; allowed: link names of the robot");
+    for (const std::string& name : config.contact_links) {
+      if (description.LinkIndex(name) < 0)
+        throw std::invalid_argument("PhysicsConfig.contact_links: '" + name +
+                                    "' is not a link of " + description.source +
+                                    "; allowed: link names of the robot");
+      if (std::find(config.separate_links.begin(), config.separate_links.end(), name) !=
+          config.separate_links.end())
+        throw std::invalid_argument("PhysicsConfig.contact_links: '" + name +
+                                    "' is in separate_links too; allowed: one of the two");
+    }
     built = config.lump_rigid_links
                 ? LumpFixedLinks(description, config.separate_links, {.keep_collisions = true, .keep_mimic = true})
                 : description;
     host.assign(n, 0);
     X_HL.assign(n, Eigen::Isometry3d::Identity());
     built_slot.assign(built.links.size(), 0);
+    contact_owner.assign(n, 0);
+    material_proxy.assign(n, nullptr);
+    child_link.assign(built.links.size(), {});
     for (int i = 0; i < n; ++i) {
       const int b = built.LinkIndex(description.links[i].name);
       if (b >= 0) {
         host[i] = b;
         built_slot[b] = i;
-        continue;
+        contact_owner[i] = i;
+      } else {
+        // Merged: its parent joint is fixed; the parent's host is its host (pre-order: already set).
+        const Joint& j = description.joints[description.links[i].parent_joint];
+        host[i] = host[j.parent_link];
+        X_HL[i] = X_HL[j.parent_link] * j.X_PJ;
+        const bool contact_link = std::find(config.contact_links.begin(), config.contact_links.end(),
+                                             description.links[i].name) != config.contact_links.end();
+        contact_owner[i] = contact_link ? i : contact_owner[j.parent_link];
       }
-      // Merged: its parent joint is fixed; the parent's host is its host (pre-order: already set).
-      const Joint& j = description.joints[description.links[i].parent_joint];
-      host[i] = host[j.parent_link];
-      X_HL[i] = X_HL[j.parent_link] * j.X_PJ;
+      // LumpFixedLinks appends each merged link's shapes to its host's in description order.
+      for (std::size_t g = 0; g < description.links[i].collisions.size(); ++g)
+        child_link[host[i]].push_back(i);
     }
+    for (std::size_t b = 0; b < built.links.size(); ++b)
+      REFSHAPE_DEMAND(child_link[b].size() == built.links[b].collisions.size());
   }
 
   // The plant indexes Bullet links by description order: the tree ordering of robot_description.h
@@ -665,12 +756,37 @@ struct Plant::Impl {
       const int group = is_base ? btBroadphaseProxy::StaticFilter : btBroadphaseProxy::DefaultFilter;
       const int mask = is_base ? (btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter)
                                : btBroadphaseProxy::AllFilter;
+      AttachChildContacts(i, collider.get());
       world->addCollisionObject(collider.get(), group, mask);
       AttachCollider(i, collider.get());
       link_collider[i] = collider.get();
       body_collider[i] = collider.get();
       colliders.push_back(std::move(collider));
     }
+  }
+
+  // A built link whose compound holds shapes of lumped contact links: each such link gets a
+  // material proxy (the link material until SetLinkContactMaterial), and the collider the table of
+  // its children's slots and materials, read per contact point by OnContactAdded and ReadContacts.
+  void AttachChildContacts(int b, btMultiBodyLinkCollider* collider) {
+    bool any = false;
+    for (int l : child_link[b]) any = any || contact_owner[l] != built_slot[b];
+    if (!any) return;
+    auto cc = std::make_unique<ChildContacts>();
+    for (int l : child_link[b]) {
+      const int owner = contact_owner[l];
+      cc->slot.push_back(owner);
+      if (owner != built_slot[b] && !material_proxy[owner]) {
+        proxies.push_back(std::make_unique<btCollisionObject>());
+        ApplyMaterial(proxies.back().get(), config.link_material);
+        material_proxy[owner] = proxies.back().get();
+      }
+      cc->material.push_back(owner != built_slot[b] ? material_proxy[owner] : nullptr);
+    }
+    collider->setUserPointer(cc.get());
+    collider->setCollisionFlags(collider->getCollisionFlags() |
+                                btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+    child_contacts.push_back(std::move(cc));
   }
 
   // Bullet solves a multibody constraint (joint limit, mimic gear) only inside the simulation
@@ -809,13 +925,18 @@ struct Plant::Impl {
     const int num_slots = static_cast<int>(scratch.size());
     for (int m = 0; m < n; ++m) {
       const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
-      const int slot_a = man->getBody0()->getUserIndex();
-      const int slot_b = man->getBody1()->getUserIndex();
-      const bool has_a = slot_a >= 0 && slot_a < num_slots;
-      const bool has_b = slot_b >= 0 && slot_b < num_slots;
-      if (!has_a && !has_b) continue;
+      const int body_slot_a = man->getBody0()->getUserIndex();
+      const int body_slot_b = man->getBody1()->getUserIndex();
+      // A collider holding lumped contact links: the slot of the child shape each point lies on.
+      const ChildContacts* children_a = ChildContactsOf(man->getBody0());
+      const ChildContacts* children_b = ChildContactsOf(man->getBody1());
       for (int p = 0; p < man->getNumContacts(); ++p) {
         const btManifoldPoint& pt = man->getContactPoint(p);
+        const int slot_a = ChildSlot(children_a, pt.m_index0, body_slot_a);
+        const int slot_b = ChildSlot(children_b, pt.m_index1, body_slot_b);
+        const bool has_a = slot_a >= 0 && slot_a < num_slots;
+        const bool has_b = slot_b >= 0 && slot_b < num_slots;
+        if (!has_a && !has_b) continue;
         const Eigen::Vector3d normal = ToEigen(pt.m_normalWorldOnB);
         const double lambda = pt.getAppliedImpulse();
         const Eigen::Vector3d impulse =
@@ -838,6 +959,11 @@ struct Plant::Impl {
         if (has_b) add(scratch[slot_b], -1.0);
       }
     }
+  }
+
+  static int ChildSlot(const ChildContacts* cc, int child, int body_slot) {
+    if (!cc || child < 0 || child >= static_cast<int>(cc->slot.size())) return body_slot;
+    return cc->slot[static_cast<std::size_t>(child)];
   }
 
   void FinishReadings() {
@@ -890,7 +1016,7 @@ Plant::Plant(const RobotDescription& description, const Eigen::Isometry3d& X_WB,
   if (!X_WB.matrix().allFinite()) throw std::invalid_argument("Plant: X_WB is not finite");
   SetBreakingThreshold(config.contact_breaking_threshold);
   InstallSeriesDamping();
-  InstallTissueLaw();
+  InstallContactCallback();
   impl_->config = config;
   impl_->description = description;
   impl_->Build(X_WB);
@@ -956,7 +1082,7 @@ Eigen::Isometry3d Plant::LinkPose(int link_index) const {
 const ContactReading& Plant::LinkContact(int link_index) const {
   static const ContactReading kNone{};
   if (link_index < 0 || link_index >= num_links()) return kNone;
-  return impl_->readings[impl_->built_slot[impl_->host[link_index]]];
+  return impl_->readings[impl_->contact_owner[link_index]];
 }
 
 void Plant::SetLinkContactMaterial(int link_index, const ContactMaterial& material) {
@@ -967,11 +1093,20 @@ void Plant::SetLinkContactMaterial(int link_index, const ContactMaterial& materi
   const std::string& name = impl_->description.links[link_index].name;
   CheckMaterial(material, "link '" + name + "'");
   const int b = impl_->host[link_index];
+  if (impl_->built_slot[b] != link_index && impl_->contact_owner[link_index] == link_index) {
+    // A lumped contact link: its shapes' material is its proxy's (OnContactAdded).
+    btCollisionObject* proxy = impl_->material_proxy[static_cast<std::size_t>(link_index)];
+    if (!proxy)
+      throw std::invalid_argument("Plant::SetLinkContactMaterial: link '" + name +
+                                  "' has no collision geometry");
+    ApplyMaterial(proxy, material);
+    return;
+  }
   if (impl_->built_slot[b] != link_index)
     throw std::invalid_argument("Plant::SetLinkContactMaterial: link '" + name + "' is lumped into '" +
                                 impl_->built.links[b].name +
                                 "' (PhysicsConfig.lump_rigid_links); name it in "
-                                "PhysicsConfig.separate_links to give it its own material");
+                                "PhysicsConfig.contact_links or separate_links to give it its own material");
   btMultiBodyLinkCollider* c = impl_->link_collider[b];
   if (!c)
     throw std::invalid_argument("Plant::SetLinkContactMaterial: link '" + name +

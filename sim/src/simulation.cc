@@ -211,13 +211,14 @@ io::InputError Simulation::Impl::RobotError(const std::exception& e) const {
 }
 
 // The Bullet world with the robot; the sensor links get the dome's contact material. The rigid
-// parts are lumped into one Bullet body each (the frozen hand into the flange), the sensor links
-// kept as their own fixed links (their contact and material are their own); `hand.rigid: per_link`
-// simulates one Bullet link per URDF link instead.
+// parts are lumped into one Bullet body each (the frozen hand into the flange, the sensor links
+// too: with compliant fingers into their distal phalanges), the sensor links as contact links
+// (PhysicsConfig::contact_links: their shapes keep their own contact reading and material, per
+// contact point); `hand.rigid: per_link` simulates one Bullet link per URDF link instead.
 void Simulation::Impl::MakePlant(const PhysicsConfig& physics, const SensorConfig& sensor) {
   PhysicsConfig config = physics;
   config.lump_rigid_links = scenario.hand.rigid == RigidParts::kLumped;
-  for (const SensorSpec& spec : profile.sensors) config.separate_links.push_back(spec.link);
+  for (const SensorSpec& spec : profile.sensors) config.contact_links.push_back(spec.link);
   const bool compliant = scenario.hand.fingers == FingerMode::kCompliant;
   if (compliant) config.joint_servos = FingerServos(physics);
   try {

@@ -938,6 +938,9 @@ namespace {
 // URDF link: every description link's pose (the lumped ones from their fixed offsets) and the
 // sensors' contact agree while the arm swings down under a PD and presses the first finger's sensor
 // into a box; a hand link that is not kept has no material of its own and reports its body's contact.
+// The sensor links lumped too as contact links (PhysicsConfig::contact_links) against them kept as
+// their own fixed links: the same motion and the same sensor readings (force, contact flag,
+// penetration, point), the dome's material taken per contact point from the sensor's child shape.
 TEST(PlantLumping, FrozenHandInOneBodyMovesAndTouchesAsPerLink) {
   const std::filesystem::path root = REFSHAPE_SOURCE_DIR;
   const RobotProfile profile = LoadRobotProfile(root / "robots/lwr4plus_shadow_lite/profile.yaml");
@@ -946,9 +949,13 @@ TEST(PlantLumping, FrozenHandInOneBodyMovesAndTouchesAsPerLink) {
   PhysicsConfig per_link_config, lumped_config;
   lumped_config.lump_rigid_links = true;
   for (const SensorSpec& s : profile.sensors) lumped_config.separate_links.push_back(s.link);
+  PhysicsConfig contact_config = lumped_config;
+  std::swap(contact_config.separate_links, contact_config.contact_links);
   Plant per_link(d, profile.X_WB, per_link_config), lumped(d, profile.X_WB, lumped_config);
+  Plant contact(d, profile.X_WB, contact_config);
   EXPECT_EQ(per_link.num_bodies(), 30);
   EXPECT_EQ(lumped.num_bodies(), 1 + 7 + 3);  // base, arm links (link 7 carries the hand), sensors
+  EXPECT_EQ(contact.num_bodies(), 1 + 7);     // link 7 carries the hand and the sensors
   ASSERT_EQ(lumped.num_links(), per_link.num_links());
   const int ff = d.LinkIndex("ff_sensor"), palm = d.LinkIndex("palm");
   ASSERT_GE(ff, 0);
@@ -957,17 +964,23 @@ TEST(PlantLumping, FrozenHandInOneBodyMovesAndTouchesAsPerLink) {
   PhysicsConfig unknown = lumped_config;
   unknown.separate_links.push_back("no_such_link");
   EXPECT_THROW(Plant(d, profile.X_WB, unknown), std::invalid_argument);
+  PhysicsConfig unknown_contact = contact_config, both = contact_config;
+  unknown_contact.contact_links.push_back("no_such_link");
+  EXPECT_THROW(Plant(d, profile.X_WB, unknown_contact), std::invalid_argument);
+  both.separate_links.push_back("ff_sensor");  // in both lists
+  EXPECT_THROW(Plant(d, profile.X_WB, both), std::invalid_argument);
+  EXPECT_THROW(contact.SetLinkContactMaterial(palm, OptoForceDomeMaterial()), std::invalid_argument);
 
   Eigen::VectorXd q_home(7);
   for (int i = 0; i < 7; ++i) q_home[i] = profile.home.at(profile.arm_joints[static_cast<std::size_t>(i)]);
-  for (Plant* p : {&per_link, &lumped}) {
+  for (Plant* p : {&per_link, &lumped, &contact}) {
     for (const SensorSpec& s : profile.sensors) p->SetLinkContactMaterial(d.LinkIndex(s.link), OptoForceDomeMaterial());
     p->SetState(q_home, Eigen::VectorXd::Zero(7));
   }
   // The wooden box of the scenarios (face 97 mm ahead of the dome along -y); the controller's own
   // model (the lumped description) gives gravity and the fingertip Jacobian: the PD target moves the
   // dome's centre 105 mm along -y in 1 s, i.e. 8 mm into the face, and holds it there.
-  for (Plant* p : {&per_link, &lumped}) p->AddStaticBox(BoxConfig{});
+  for (Plant* p : {&per_link, &lumped, &contact}) p->AddStaticBox(BoxConfig{});
   RobotModelOptions mo;
   mo.X_WB = profile.X_WB;
   const RobotDescription model_description = LumpFixedLinks(d, {"ff_sensor"});
@@ -978,32 +991,147 @@ TEST(PlantLumping, FrozenHandInOneBodyMovesAndTouchesAsPerLink) {
   Eigen::VectorXd kp(7), kd(7), g(7);
   for (int i = 0; i < 7; ++i) kp[i] = profile.kp[static_cast<std::size_t>(i)], kd[i] = profile.kd[static_cast<std::size_t>(i)];
   double worst_pose = 0.0, worst_force = 0.0, peak = 0.0;
+  double contact_pose = 0.0, contact_force = 0.0, contact_depth = 0.0, contact_point = 0.0;
   int contact_steps = 0;
   const int link7 = d.LinkIndex("lwr_link_7");
   for (int step = 0; step < 1500; ++step) {
     const Eigen::VectorXd q_target = q_home + std::min(1.0, step / 1000.0) * dq;
-    for (Plant* p : {&per_link, &lumped}) {
+    for (Plant* p : {&per_link, &lumped, &contact}) {
       model.Gravity(p->q(), g);
       p->SetJointTorques(g + kp.cwiseProduct(q_target - p->q()) - kd.cwiseProduct(p->qd()));
       p->Step();
     }
     for (int i = 0; i < lumped.num_links(); ++i)
       worst_pose = std::max(worst_pose, testing::DistanceBetween(lumped.LinkPose(i), per_link.LinkPose(i)));
+    for (int i = 0; i < contact.num_links(); ++i)
+      contact_pose = std::max(contact_pose, testing::DistanceBetween(contact.LinkPose(i), lumped.LinkPose(i)));
     for (const SensorSpec& s : profile.sensors) {
       const int l = d.LinkIndex(s.link);
       worst_force = std::max(worst_force, (lumped.LinkContact(l).F_W - per_link.LinkContact(l).F_W).norm());
+      const ContactReading &a = contact.LinkContact(l), &b = lumped.LinkContact(l);
+      contact_force = std::max(contact_force, (a.F_W - b.F_W).norm());
+      contact_depth = std::max(contact_depth, std::abs(a.penetration - b.penetration));
+      contact_point = std::max(contact_point, (a.p_WC - b.p_WC).norm());
+      ASSERT_EQ(a.in_contact, b.in_contact) << s.link << " step " << step;
+      ASSERT_EQ(a.num_points, b.num_points) << s.link << " step " << step;
     }
+    // Only the first finger's dome touches: link 7's own reading (the hand's other parts) stays empty.
+    ASSERT_FALSE(contact.LinkContact(link7).in_contact) << step;
+    ASSERT_EQ(contact.LinkContact(link7).F_W.norm(), 0.0) << step;
+    ASSERT_EQ((contact.ObstacleContact(0).F_W + contact.LinkContact(ff).F_W).norm(), 0.0) << step;
     peak = std::max(peak, per_link.LinkContact(ff).F_W.norm());
     contact_steps += per_link.LinkContact(ff).in_contact;
     // The palm's reading in the lumped plant is its body's (link 7 and every rigid hand part).
     ASSERT_EQ(&lumped.LinkContact(palm), &lumped.LinkContact(link7));
+    ASSERT_EQ(&contact.LinkContact(palm), &contact.LinkContact(link7));
   }
   EXPECT_GT(contact_steps, 300);
   EXPECT_GT(peak, 1.0) << "the sensor must press the box";
   EXPECT_LE(worst_pose, 1e-9);
   EXPECT_LE(worst_force, 1e-5);
+  // Contact links against separate sensor links. The dome (2e4 N/m) in series with the wood gives
+  // ~0.6 mm at 12 N; with the hand's rigid material it would be ~0.02 mm: a wrong material shows.
+  EXPECT_LE(contact_pose, 1e-9);
+  EXPECT_LE(contact_force, 1e-5);
+  EXPECT_LE(contact_depth, 1e-9);
+  EXPECT_LE(contact_point, 1e-9);
+  EXPECT_GT(contact.LinkContact(ff).penetration, 3e-4);
   std::cout << "[ measured ] lumped vs per-link: worst link position difference " << worst_pose
-            << " m, worst sensor force difference " << worst_force << " N (peak " << peak << " N)\n";
+            << " m, worst sensor force difference " << worst_force << " N (peak " << peak << " N)\n"
+            << "[ measured ] contact links vs separate sensor links: worst link position difference "
+            << contact_pose << " m, sensor force " << contact_force << " N, penetration " << contact_depth
+            << " m, contact point " << contact_point << " m\n";
+}
+
+// The contact links through the forearm's tissue law (its contact-added callback reads the dome's
+// material from the sensor's child shape) and with compliant fingers (the sensors lumped into their
+// distal phalanges, the finger joints under the plant's loops): against separate sensor links, the
+// same motion and sensor forces while the first finger's dome presses the forearm. With the rigid
+// hand to 1e-9 m and 1e-5 N. With compliant fingers the world is sensitive to rounding (measured:
+// one Bullet link per URDF link against the separate sensor links differs by ~4e-6 m and ~0.1 N,
+// the finger's joint loops and <mimic> gear solved with the contact rows by an iterative solver
+// that stops at a residual): there the contact links must agree with the separate ones no worse
+// than that reference does (a wrong material or reading would differ by mm and N).
+TEST(PlantLumping, ContactLinksPressTheForearmAndRideCompliantFingersAsSeparateLinks) {
+  const std::filesystem::path root = REFSHAPE_SOURCE_DIR;
+  const RobotProfile profile = LoadRobotProfile(root / "robots/lwr4plus_shadow_lite/profile.yaml");
+  for (const bool compliant : {false, true}) {
+    RobotDescription d = LoadRobotDescription(profile.urdf);
+    std::map<std::string, double> frozen = profile.frozen_joints;
+    PhysicsConfig separate;
+    separate.lump_rigid_links = true;
+    separate.substeps = 4;
+    if (compliant)
+      for (const char* j : {"ffj4", "ffj3", "ffj2"}) {
+        frozen.erase(j);
+        separate.joint_servos.push_back({j, profile.frozen_joints.at(j), 5.0, 0.002});
+      }
+    if (compliant) frozen.erase("ffj1");  // follows ffj2 through its <mimic>
+    FreezeJoints(d, frozen);
+    for (const SensorSpec& s : profile.sensors) separate.separate_links.push_back(s.link);
+    PhysicsConfig lumped = separate;
+    std::swap(lumped.separate_links, lumped.contact_links);
+    PhysicsConfig per_link_config = separate;
+    per_link_config.lump_rigid_links = false;
+    per_link_config.separate_links.clear();
+    Plant a(d, profile.X_WB, separate), b(d, profile.X_WB, lumped), c(d, profile.X_WB, per_link_config);
+    EXPECT_EQ(b.num_bodies(), a.num_bodies() - 3);
+    Eigen::VectorXd q_home(7);
+    for (int i = 0; i < 7; ++i) q_home[i] = profile.home.at(profile.arm_joints[static_cast<std::size_t>(i)]);
+    for (Plant* p : {&a, &b, &c}) {
+      for (const SensorSpec& s : profile.sensors) p->SetLinkContactMaterial(d.LinkIndex(s.link), OptoForceDomeMaterial());
+      p->SetState(q_home, Eigen::VectorXd::Zero(7));
+      p->AddForearmProxy(ForearmConfig{});
+    }
+    // The controller's model of the frozen hand (the arm's 7 dofs) for both hand modes.
+    RobotDescription rigid = LoadRobotDescription(profile.urdf);
+    FreezeJoints(rigid, profile.frozen_joints);
+    RobotModelOptions mo;
+    mo.X_WB = profile.X_WB;
+    const RobotDescription model_description = LumpFixedLinks(rigid, {"ff_sensor"});
+    const RobotModel model(model_description, mo);
+    ASSERT_EQ(model.num_dofs(), 7);
+    const Eigen::MatrixXd J =
+        model.PointJacobian(q_home, model_description.LinkIndex("ff_sensor"), Eigen::Vector3d::Zero());
+    const Eigen::VectorXd dq = J.completeOrthogonalDecomposition().solve(Eigen::Vector3d(0, -0.105, 0));
+    Eigen::VectorXd kp(7), kd(7), g(7);
+    for (int i = 0; i < 7; ++i) kp[i] = profile.kp[static_cast<std::size_t>(i)], kd[i] = profile.kd[static_cast<std::size_t>(i)];
+    const int ff = d.LinkIndex("ff_sensor");
+    double worst_pose = 0.0, worst_force = 0.0, peak = 0.0, reference_pose = 0.0, reference_force = 0.0;
+    int contact_steps = 0;
+    for (int step = 0; step < 1300; ++step) {
+      const Eigen::VectorXd q_target = q_home + std::min(1.0, step / 1000.0) * dq;
+      for (Plant* p : {&a, &b, &c}) {
+        model.Gravity(p->q(), g);
+        p->SetJointTorques(g + kp.cwiseProduct(q_target - p->q()) - kd.cwiseProduct(p->qd()));
+        p->Step();
+      }
+      for (int i = 0; i < a.num_links(); ++i) {
+        worst_pose = std::max(worst_pose, testing::DistanceBetween(a.LinkPose(i), b.LinkPose(i)));
+        reference_pose = std::max(reference_pose, testing::DistanceBetween(a.LinkPose(i), c.LinkPose(i)));
+      }
+      worst_force = std::max(worst_force, (a.LinkContact(ff).F_W - b.LinkContact(ff).F_W).norm());
+      reference_force = std::max(reference_force, (a.LinkContact(ff).F_W - c.LinkContact(ff).F_W).norm());
+      ASSERT_EQ(a.LinkContact(ff).in_contact, b.LinkContact(ff).in_contact) << step;
+      peak = std::max(peak, a.LinkContact(ff).F_W.norm());
+      contact_steps += a.LinkContact(ff).in_contact;
+    }
+    EXPECT_GT(contact_steps, 200) << "compliant " << compliant;
+    EXPECT_GT(peak, 0.5) << "the dome must press the forearm";
+    if (!compliant) {
+      EXPECT_LE(worst_pose, 1e-9);
+      EXPECT_LE(worst_force, 1e-5);
+    } else {
+      EXPECT_LE(reference_pose, 1e-5);  // the reference's own spread (see above)
+      EXPECT_LE(worst_pose, std::max(1e-9, 1.5 * reference_pose));
+      EXPECT_LE(worst_force, std::max(1e-5, 1.5 * reference_force));
+    }
+    std::cout << "[ measured ] forearm, compliant fingers " << compliant
+              << ": contact links vs separate sensor links: worst link position difference " << worst_pose
+              << " m, sensor force " << worst_force << " N (per-link vs separate: " << reference_pose
+              << " m, " << reference_force << " N; peak " << peak << " N, " << contact_steps
+              << " steps in contact)\n";
+  }
 }
 
 }  // namespace

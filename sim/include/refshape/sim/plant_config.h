@@ -53,6 +53,14 @@ struct PhysicsConfig {
   // per description link either way (plant.h).
   bool lump_rigid_links = false;
   std::vector<std::string> separate_links;
+  // Lumped links that keep their own contact (lump_rigid_links only; not also in separate_links): such
+  // a link is merged into its body like any other, but the collision shapes it brings (its own and
+  // those of links merged into it) keep its contact reading and its material (SetLinkContactMaterial):
+  // both are taken per contact point from the compound's child shape the point lies on (the
+  // contact-added callback sets the pair's stiffness, damping and friction as Bullet would for a
+  // separate collider; the reading sums that child's points). The sensor links: three fewer Bullet
+  // links than with separate_links, the same readings (tests/sim/plant_test.cc PlantLumping).
+  std::vector<std::string> contact_links;
   std::vector<JointServo> joint_servos;  // plant-held joints (see JointServo)
 
   template <class Archive>
