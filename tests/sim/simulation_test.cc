@@ -211,8 +211,8 @@ TEST(SimulationValidation, TwoRunsAreBitIdentical) {
   EXPECT_EQ(ra.record.tau, rb.record.tau);
 }
 
-// Issue 14 item 2: the rigid hand lumped into the flange's Bullet body (sensor links kept as their
-// own fixed links) moves the robot as one Bullet link per URDF link does: the whole wood run, the
+// Issue 14 item 2: the rigid hand lumped into the flange's Bullet body (the sensor links too, as
+// contact links with their own material and reading) moves the robot as one Bullet link per URDF link does: the whole wood run, the
 // impact, the shaper's reaction and the retreat included, in both the free approach and contact.
 TEST(SimulationValidation, LumpedRigidHandGivesThePerLinkFingertipTrajectory) {
   const SimulationResult lumped = Simulation(Wood({ParseOverride("record.pose_rate=0")})).Run();

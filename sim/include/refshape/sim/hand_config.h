@@ -13,7 +13,8 @@ namespace refshape::sim {
 
 // How the rigid parts (every link on a fixed joint: the frozen hand) are simulated by Bullet.
 // kLumped: merged into the body they are fixed to (one Bullet body for the flange and the rigid
-// hand; the sensor links stay their own fixed links); kPerLink: one Bullet fixed link each (the
+// hand, the sensor links too, as contact links with their own material and reading: plant_config.h
+// contact_links); kPerLink: one Bullet fixed link each (the
 // reference: both give the same motion, tests/sim/simulation_test.cc).
 enum class RigidParts { kLumped, kPerLink };
 

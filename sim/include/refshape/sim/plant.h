@@ -18,7 +18,8 @@
 // the description are Bullet fixed links (so every description link has a pose), or, with
 // PhysicsConfig::lump_rigid_links, merged into one Bullet body per rigid group (combined mass, COM
 // and inertia, the collision shapes in one compound; the links named in separate_links stay fixed
-// links of their own; poses and contacts still per description link); one compound
+// links of their own, those in contact_links are merged but keep their material and contact reading
+// per contact point from the compound's child shape; poses and contacts still per description link); one compound
 // shape per link, box/cylinder margin 1 mm, convex-hull meshes inflated by a 1 mm margin; no
 // self-collision; no sleeping; split impulse off; relative contact-breaking threshold off (the
 // absolute PhysicsConfig::contact_breaking_threshold is used); 2 friction directions;
@@ -102,10 +103,12 @@ class Plant final : public PlantPort {
   // A lumped link's pose is its body's pose times its fixed offset in that body.
   Eigen::Isometry3d LinkPose(int link_index) const override;
   // Contact felt by that link in the last Step (zero for a link without collision geometry). A lumped
-  // link reports the contact of the whole body it is lumped into (every collision shape of it).
+  // link reports the contact of the whole body it is lumped into (every collision shape of it that
+  // is not a contact link's); a lumped contact link (PhysicsConfig::contact_links) its own shapes'.
   const ContactReading& LinkContact(int link_index) const override;
-  // Setup: the link's compliant-contact material (e.g. OptoForceDomeMaterial() for sensor links).
-  // Throws std::invalid_argument for a bad index, a link without collision geometry or a bad value.
+  // Setup: the link's compliant-contact material (e.g. OptoForceDomeMaterial() for sensor links); a
+  // lumped link only if it is a contact link. Throws std::invalid_argument for a bad index, a link
+  // without collision geometry, a lumped link that is not a contact link or a bad value.
   void SetLinkContactMaterial(int link_index, const ContactMaterial& material);
 
   // Obstacles (setup). Each returns an obstacle id 0, 1, ... in order of creation.
