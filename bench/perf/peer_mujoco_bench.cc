@@ -234,6 +234,7 @@ class BulletWorld {
     *penetration = c.in_contact ? c.penetration : 0.0;
   }
   int SolverIterations() const { return -1; }  // not exposed by the Plant
+  int Bodies() const { return plant_.num_bodies(); }  // Bullet bodies, the fixed base included
 
  private:
   static PhysicsConfig Physics(const World& w) {
@@ -679,9 +680,10 @@ int Main(const Options& options) {
   std::printf("peer benchmark on %s: the embedded PD (+ the controller model's gravity) replays a recorded "
               "q_ref on both simulators, 1 ms steps, %d repetitions paired in one process (alternating order)\n",
               scenario_file.filename().c_str(), options.reps);
-  std::printf("models: refshape (Bullet %s, double): %d links (%d on fixed joints), %d dofs", REFSHAPE_BULLET_VERSION,
+  std::printf("models: refshape (Bullet %s, double): %d links (%d on fixed joints) simulated as %d Bullet bodies "
+              "(base included), %d dofs", REFSHAPE_BULLET_VERSION,
               static_cast<int>(world.description.links.size()),
-              static_cast<int>(world.description.links.size()) - 1 - n, n);
+              static_cast<int>(world.description.links.size()) - 1 - n, BulletWorld(world).Bodies(), n);
   if (mj)
     std::printf("; mujoco %s: %d bodies (world included), %d dofs, %d geoms", mj_versionString(), mj->m->nbody,
                 mj->m->nv, mj->m->ngeom);
