@@ -12,8 +12,8 @@
 //    the wooden box, the reference shaper) and keeps its q_ref, one row per 1 ms tick.
 // 2. Build both worlds from the shipped files:
 //    - refshape: the Plant exactly as sim::Simulation builds it (the frozen hand lumped into link 7's
-//      Bullet body, the three sensor links their own fixed links: 11 bodies; dome material on the
-//      sensor links, the wooden box with its material).
+//      Bullet body, the three sensor links lumped into it too as contact links whose shapes keep
+//      their own dome material and reading: 8 bodies; the wooden box with its material).
 //    - MuJoCo: mj_loadXML of the shipped URDF with only the frozen hand joints rewritten as fixed
 //      joints (at refshape's frozen poses), plus a world link holding the robot base and the box;
 //      MuJoCo's URDF import (fusestatic) merges every fixed link into its parent, so the arm is
@@ -234,6 +234,7 @@ class BulletWorld {
     *penetration = c.in_contact ? c.penetration : 0.0;
   }
   int SolverIterations() const { return -1; }  // not exposed by the Plant
+  int Bodies() const { return plant_.num_bodies(); }  // Bullet bodies, the fixed base included
 
  private:
   static PhysicsConfig Physics(const World& w) {
@@ -243,9 +244,10 @@ class BulletWorld {
     p.substeps = s.physics.substeps;
     p.solver_iterations = s.physics.solver_iterations;
     p.gravity = s.physics.gravity;
-    // As sim::Simulation: the rigid hand lumped into the flange, the sensor links their own bodies.
+    // As sim::Simulation: the rigid hand and the sensor links lumped into the flange, the sensors'
+    // shapes with their own material and reading (PhysicsConfig::contact_links).
     p.lump_rigid_links = s.hand.rigid == RigidParts::kLumped;
-    for (const SensorSpec& spec : w.profile.sensors) p.separate_links.push_back(spec.link);
+    for (const SensorSpec& spec : w.profile.sensors) p.contact_links.push_back(spec.link);
     return p;
   }
   Plant plant_;
@@ -678,9 +680,10 @@ int Main(const Options& options) {
   std::printf("peer benchmark on %s: the embedded PD (+ the controller model's gravity) replays a recorded "
               "q_ref on both simulators, 1 ms steps, %d repetitions paired in one process (alternating order)\n",
               scenario_file.filename().c_str(), options.reps);
-  std::printf("models: refshape (Bullet %s, double): %d links (%d on fixed joints), %d dofs", REFSHAPE_BULLET_VERSION,
+  std::printf("models: refshape (Bullet %s, double): %d links (%d on fixed joints) simulated as %d Bullet bodies "
+              "(base included), %d dofs", REFSHAPE_BULLET_VERSION,
               static_cast<int>(world.description.links.size()),
-              static_cast<int>(world.description.links.size()) - 1 - n, n);
+              static_cast<int>(world.description.links.size()) - 1 - n, BulletWorld(world).Bodies(), n);
   if (mj)
     std::printf("; mujoco %s: %d bodies (world included), %d dofs, %d geoms", mj_versionString(), mj->m->nbody,
                 mj->m->nv, mj->m->ngeom);
