@@ -6,7 +6,6 @@
 #include <zlib.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -21,6 +20,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "refshape/io/decimal_print.h"
 #include "refshape/io/demand.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/stop_signal.h"
@@ -261,25 +261,13 @@ std::string MetricsJson(const RunMetrics& m, const RunInfo& info) {
   return os.str();
 }
 
-namespace {
-
-char* FormatGeneral10(char* first, char* last, double v) {
-  return std::to_chars(first, last, v, std::chars_format::general, 10).ptr;
-}
-
-char* FormatFixed6(char* first, char* last, double v) {
-  return std::to_chars(first, last, v, std::chars_format::fixed, 6).ptr;
-}
-
-}  // namespace
-
 void WriteTimeseriesCsv(std::ostream& os, const RunRecord& r, int decimation) {
   // The header from the schema (schema.h), which columns.json is written from too; the cells below
   // follow its order (tests/run_folder/schema_test.cc checks each column's values).
   os << TimeseriesHeader(TimeseriesColumns(r.joint_names)) << '\n';
   const std::size_t nj = r.joint_names.size();
-  // One row at a time into a buffer, then one write: std::to_chars prints exactly what printf's
-  // "%.10g" and "%.6f" print (the C++ standard defines it so; tested) at a fraction of the cost.
+  // One row at a time into a buffer, then one write: io::PrintGeneral10 and io::PrintFixed6 print
+  // exactly what printf's "%.10g" and "%.6f" print (tested) at a fraction of the cost.
   // A cell takes at most 1 + 17 characters ("-1.234567891e-300"); t in "%.6f" at most 330.
   const std::size_t n_cells = 31 + 3 * nj;  // the "%.10g" cells of a row
   std::vector<char> row(400 + 18 * n_cells);
@@ -309,13 +297,13 @@ void WriteTimeseriesCsv(std::ostream& os, const RunRecord& r, int decimation) {
         p += c.size;
         return;
       }
-      char* const q = FormatGeneral10(p, end, v);
+      char* const q = io::PrintGeneral10(p, end, v);
       c.bits = bits;
       c.size = static_cast<std::uint8_t>(q - p);
       std::memcpy(c.text, p, c.size);
       p = q;
     };
-    p = FormatFixed6(p, end, k.t);
+    p = io::PrintFixed6(p, end, k.t);
     for (const Eigen::Vector3d* v : {&k.sn, &k.sd, &k.s, &k.f_meas, &k.f_true, &k.f_obstacle})
       for (int a = 0; a < 3; ++a) put((*v)[a]);
     *p++ = ',';
