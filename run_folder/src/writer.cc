@@ -18,7 +18,6 @@
 #include <sstream>
 #include <utility>
 
-#include <yaml-cpp/yaml.h>
 
 #include "refshape/io/decimal_print.h"
 #include "refshape/io/demand.h"
@@ -132,13 +131,6 @@ FileDigest WriteNewFile(const fs::path& path, std::string_view content, const fs
   });
 }
 
-YAML::Node Seq(const double* v, int n) {
-  YAML::Node s(YAML::NodeType::Sequence);
-  s.SetStyle(YAML::EmitterStyle::Flow);
-  for (int i = 0; i < n; ++i) s.push_back(v[i]);
-  return s;
-}
-
 std::string ManifestJson(const RunOutput& o,
                          const std::vector<std::pair<std::string, FileDigest>>& files) {
   char host[256] = {0};
@@ -157,45 +149,124 @@ std::string ManifestJson(const RunOutput& o,
 
 }  // namespace
 
+namespace {
+
+// A scalar of scene.yaml: plain when it cannot be read as anything but this text (a name or a path
+// of letters, digits and "_./-", starting with a letter, "_" or "/", and none of YAML's words), else
+// double-quoted with YAML's escapes, which is valid YAML for any text. yaml-cpp's emitter chose the
+// same for these strings but cost ~18k instructions per string (its plain-scalar test is a regular
+// expression machine): scene.yaml took 26M instructions, 3 % of a 6 s run.
+void PutYamlString(std::string& out, std::string_view s) {
+  auto safe_char = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '.' || c == '/' || c == '-';
+  };
+  bool plain = !s.empty() && ((s[0] >= 'a' && s[0] <= 'z') || (s[0] >= 'A' && s[0] <= 'Z') ||
+                              s[0] == '_' || s[0] == '/');
+  for (char c : s) plain = plain && safe_char(c);
+  if (plain) {
+    std::string lower(s);
+    for (char& c : lower) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    for (const char* word : {"true", "false", "yes", "no", "on", "off", "y", "n", "null"})
+      plain = plain && lower != word;
+  }
+  if (plain) {
+    out += s;
+    return;
+  }
+  out += '"';
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {  // control characters; UTF-8 bytes (>= 0x80) pass as they are
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  out += '"';
+}
+
+// A number as yaml-cpp wrote one: max_digits10 (17) significant digits in the shortest of fixed and
+// exponent notation, i.e. printf's "%.17g", so it reads back bit for bit; .inf/.nan as YAML's.
+void PutYamlNumber(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += ".nan";
+  } else if (std::isinf(v)) {
+    out += v > 0 ? ".inf" : "-.inf";
+  } else {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    out += buf;
+  }
+}
+
+void PutYamlSeq(std::string& out, const double* v, int n) {
+  out += '[';
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) out += ", ";
+    PutYamlNumber(out, v[i]);
+  }
+  out += ']';
+}
+
+}  // namespace
+
 std::string SceneYaml(const Scene& scene) {
-  YAML::Node root;
-  root["format"] = "refshape-scene-1";
-  root["strategy"] = scene.strategy;
-  root["sensor_body"] =
-      scene.sensor_body >= 0 ? scene.bodies.at(static_cast<std::size_t>(scene.sensor_body)).name : "";
-  YAML::Node bodies(YAML::NodeType::Sequence);
+  // The layout yaml-cpp's emitter gave it (block maps, one flow map per visual), written directly.
+  std::string out = "format: refshape-scene-1\nstrategy: ";
+  PutYamlString(out, scene.strategy);
+  out += "\nsensor_body: ";
+  PutYamlString(out, scene.sensor_body >= 0
+                         ? scene.bodies.at(static_cast<std::size_t>(scene.sensor_body)).name
+                         : std::string());
+  out += "\nbodies:";
+  if (scene.bodies.empty()) out += " []";
   for (const Body& b : scene.bodies) {
-    YAML::Node body;
-    body["name"] = b.name;
-    YAML::Node visuals(YAML::NodeType::Sequence);
+    out += "\n  - name: ";
+    PutYamlString(out, b.name);
+    out += "\n    visuals:";
+    if (b.visuals.empty()) out += " []";
     for (const Visual& v : b.visuals) {
       using T = Visual::Type;
-      YAML::Node n;
-      n.SetStyle(YAML::EmitterStyle::Flow);
-      n["type"] = std::string(VisualTypeName(v.type));
-      if (v.type == T::kBox) n["size"] = Seq(v.size.data(), 3);
-      if (v.type == T::kSphere || v.type == T::kCylinder || v.type == T::kCapsule) n["radius"] = v.radius;
-      if (v.type == T::kCylinder || v.type == T::kCapsule) n["length"] = v.length;
+      out += "\n      - {type: ";
+      out += VisualTypeName(v.type);
+      if (v.type == T::kBox) {
+        out += ", size: ";
+        PutYamlSeq(out, v.size.data(), 3);
+      }
+      if (v.type == T::kSphere || v.type == T::kCylinder || v.type == T::kCapsule) {
+        out += ", radius: ";
+        PutYamlNumber(out, v.radius);
+      }
+      if (v.type == T::kCylinder || v.type == T::kCapsule) {
+        out += ", length: ";
+        PutYamlNumber(out, v.length);
+      }
       if (v.type == T::kMesh) {
-        n["file"] = v.mesh_file.string();
-        n["scale"] = Seq(v.mesh_scale.data(), 3);
+        out += ", file: ";
+        PutYamlString(out, v.mesh_file.string());
+        out += ", scale: ";
+        PutYamlSeq(out, v.mesh_scale.data(), 3);
       }
       const Eigen::Vector3d p = v.X_BV.translation();
       const Eigen::Quaterniond q(v.X_BV.linear());
       const double quat[4] = {q.w(), q.x(), q.y(), q.z()};
-      n["xyz"] = Seq(p.data(), 3);
-      n["quat"] = Seq(quat, 4);
-      n["rgba"] = Seq(v.rgba.data(), 4);
-      visuals.push_back(n);
+      out += ", xyz: ";
+      PutYamlSeq(out, p.data(), 3);
+      out += ", quat: ";
+      PutYamlSeq(out, quat, 4);
+      out += ", rgba: ";
+      PutYamlSeq(out, v.rgba.data(), 4);
+      out += '}';
     }
-    body["visuals"] = visuals;
-    bodies.push_back(body);
   }
-  root["bodies"] = bodies;
-  YAML::Emitter e;
-  e.SetDoublePrecision(12);
-  e << root;
-  return std::string(e.c_str()) + "\n";
+  out += "\n";
+  return out;
 }
 
 std::string MetricsJson(const RunMetrics& m, const RunInfo& info) {

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "refshape/io/input_error.h"
+#include "refshape/run_folder/writer.h"
 #include "run_folder/synthetic_run.h"
 
 namespace refshape::run_folder {
@@ -27,6 +28,71 @@ TEST(RecordedRun, LoadsTheSyntheticRun) {
   EXPECT_EQ(run.poses.frames(), 101);
   EXPECT_EQ(run.series.t.size(), 501u);
   EXPECT_TRUE(run.warnings.empty());
+}
+
+// scene.yaml is written without yaml-cpp's emitter (writer.cc): whatever the names, paths and
+// numbers, LoadScene reads back what SceneYaml wrote, numbers bit for bit.
+TEST(SceneYaml, ReadsBackWhatWasWrittenForAwkwardNamesPathsAndNumbers) {
+  TempDir dir("scene_yaml");
+  const std::vector<std::string> names = {
+      "lwr_link_1", "a b", "x: y", "#hash", "- dash", "null", "True", "y", "1e3", "0x10", "'single'",
+      "\"double\"", "back\\slash", "tab\there", "new\nline", "\xc3\xbc" "nicode", "", "[flow]", "{map}",
+      "a,b", "~", "*alias", "&anchor", "!tag", "%percent", "@at", "`tick", "|pipe", ">fold", "?q"};
+  Scene scene;
+  scene.strategy = "shaper: x";
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    Body b;
+    b.name = names[i];
+    Visual mesh;
+    mesh.type = Visual::Type::kMesh;
+    const std::string file = names[i].empty() || names[i].find('/') != std::string::npos
+                                 ? "empty.stl" : "m " + std::to_string(i) + " " + names[i] + ".stl";
+    if (names[i].find('\n') == std::string::npos) {  // a file name may hold anything but '/' and NUL
+      mesh.mesh_file = dir.path() / file;
+      std::ofstream(mesh.mesh_file) << "solid s\nendsolid s\n";
+      mesh.mesh_scale = Eigen::Vector3d(1e-3, 0.1, 3.0);
+      b.visuals.push_back(mesh);
+    }
+    Visual box;
+    box.size = Eigen::Vector3d(0.1, 1.0 / 3.0, 2.5e-7);
+    box.X_BV.translation() = Eigen::Vector3d(-0.0, 1e-300, 123456.789);
+    box.rgba = Eigen::Vector4d(static_cast<float>(0.55), 1.0, 0.0, 0.5);
+    b.visuals.push_back(box);
+    Visual capsule;
+    capsule.type = Visual::Type::kCapsule;
+    capsule.radius = 0.02;
+    capsule.length = 0.0;
+    capsule.X_BV.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    b.visuals.push_back(capsule);
+    scene.bodies.push_back(b);
+  }
+  scene.bodies.push_back(Body{"no visuals", {}});
+  scene.sensor_body = 3;
+  std::ofstream(dir / "scene.yaml") << SceneYaml(scene);
+  const Scene back = LoadScene(dir / "scene.yaml", dir.path());
+  EXPECT_EQ(back.strategy, scene.strategy);
+  EXPECT_EQ(back.sensor_body, 3);
+  ASSERT_EQ(back.bodies.size(), scene.bodies.size());
+  for (std::size_t i = 0; i < scene.bodies.size(); ++i) {
+    const Body& want = scene.bodies[i];
+    const Body& got = back.bodies[i];
+    EXPECT_EQ(got.name, want.name);
+    ASSERT_EQ(got.visuals.size(), want.visuals.size()) << want.name;
+    for (std::size_t j = 0; j < want.visuals.size(); ++j) {
+      const Visual& a = want.visuals[j];
+      const Visual& b = got.visuals[j];
+      EXPECT_EQ(b.type, a.type);
+      EXPECT_EQ(b.mesh_file, a.mesh_file);
+      EXPECT_EQ(b.mesh_scale, a.mesh_scale);
+      EXPECT_EQ(b.size, a.size);
+      EXPECT_EQ(b.radius, a.radius);
+      EXPECT_EQ(b.length, a.length);
+      EXPECT_EQ(b.rgba, a.rgba);
+      EXPECT_EQ(b.X_BV.translation(), a.X_BV.translation());
+      // The reader normalises the quaternion it reads: the rotation agrees to rounding.
+      EXPECT_LT((b.X_BV.linear() - a.X_BV.linear()).norm(), 1e-15) << want.name;
+    }
+  }
 }
 
 TEST(RecordedRun, InterpolatesPositionsLinearlyAndOrientationsBySlerp) {
