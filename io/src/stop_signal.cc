@@ -44,6 +44,11 @@ StopSignalGuard::~StopSignalGuard() {
   if (!outermost_) return;
   ::sigaction(SIGINT, &old_int_, nullptr);
   ::sigaction(SIGTERM, &old_term_, nullptr);
+  // The request was this guard's: its Interrupted has unwound the work it guarded (or the work
+  // finished first). Work that runs after it, in a process that goes on (a test program, a library
+  // user), starts without a stale request, as the next outermost guard would make it.
+  g_stop_signals = 0;
+  g_last_signal = 0;
 }
 
 bool StopRequested() noexcept { return g_stop_signals > 0; }

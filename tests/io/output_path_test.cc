@@ -428,6 +428,22 @@ TEST(StopSignal, TheFirstSignalIsAStopRequestThatUnwinds) {
     ::raise(SIGINT);  // counted only: no exit under kCount
     EXPECT_EQ(StopSignalCount(), 2);
   }
+  EXPECT_TRUE(StopRequested());  // the outer guard still lives
+}
+
+// The request belongs to the outermost guard: once it ends, work that follows in the same process
+// (the next test of a test program, once made the whole program fail) starts without it.
+TEST(StopSignal, ARequestEndsWithTheOutermostGuard) {
+  {
+    StopSignalGuard guard;
+    ::raise(SIGINT);
+    EXPECT_TRUE(StopRequested());
+    EXPECT_EQ(LastStopSignal(), SIGINT);
+  }
+  EXPECT_FALSE(StopRequested());
+  EXPECT_EQ(StopSignalCount(), 0);
+  EXPECT_EQ(LastStopSignal(), 0);
+  EXPECT_NO_THROW(ThrowIfStopRequested());
 }
 
 TEST(StopSignal, ASecondSignalRemovesTheTemporariesAndExitsAtOnce) {
