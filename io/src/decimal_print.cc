@@ -61,12 +61,30 @@ std::int64_t RoundOrGiveUp(Double2 x) {
   return f + (frac > 0.5 ? 1 : 0);
 }
 
-// The n digits of m (m < 10^n), most significant first.
-void Digits(std::uint64_t m, int n, char* out) {
+// The n digits of m (m < 10^n, n <= 5), most significant first, in 32-bit arithmetic.
+void Digits(std::uint32_t m, int n, char* out) {
   for (int i = n - 1; i >= 0; --i) {
     out[i] = static_cast<char>('0' + m % 10);
     m /= 10;
   }
+}
+
+// The 10 digits of m < 10^10 as two 5-digit halves (a 64-bit division by a constant once, then
+// 32-bit arithmetic: half the instructions of ten 64-bit steps).
+void TenDigits(std::uint64_t m, char* out) {
+  const std::uint32_t high = static_cast<std::uint32_t>(m / 100000);
+  Digits(high, 5, out);
+  Digits(static_cast<std::uint32_t>(m - std::uint64_t{high} * 100000), 5, out + 5);
+}
+
+// Copies n <= 16 characters: one fixed 16-byte copy (two moves, no call) where the room allows.
+char* Put(char* first, char* last, const char* from, int n) {
+  if (last - first >= 16) {
+    std::memcpy(first, from, 16);
+  } else {
+    std::memcpy(first, from, static_cast<std::size_t>(n));
+  }
+  return first + n;
 }
 
 std::uint64_t Bits(double v) {
@@ -100,8 +118,8 @@ char* PrintGeneral10(char* first, char* last, double v) {
     m = 1000000000;
     ++e10;
   }
-  char d[10];
-  Digits(static_cast<std::uint64_t>(m), 10, d);
+  char d[32] = {};  // 10 digits, and room for Put's fixed-size copy from any of them
+  TenDigits(static_cast<std::uint64_t>(m), d);
   int n = 10;  // significant digits kept: "%g" drops trailing zeros (no '#' flag)
   while (n > 1 && d[n - 1] == '0') --n;
   if (negative) *first++ = '-';
@@ -109,8 +127,7 @@ char* PrintGeneral10(char* first, char* last, double v) {
     *first++ = d[0];
     if (n > 1) {
       *first++ = '.';
-      std::memcpy(first, d + 1, static_cast<std::size_t>(n - 1));
-      first += n - 1;
+      first = Put(first, last, d + 1, n - 1);
     }
     *first++ = 'e';
     *first++ = e10 < 0 ? '-' : '+';
@@ -118,19 +135,16 @@ char* PrintGeneral10(char* first, char* last, double v) {
     *first++ = static_cast<char>('0' + ae / 10);
     *first++ = static_cast<char>('0' + ae % 10);
   } else if (e10 >= 0) {  // ddd.ddd: e10 + 1 integer digits
-    std::memcpy(first, d, static_cast<std::size_t>(e10 + 1));
-    first += e10 + 1;
+    first = Put(first, last, d, e10 + 1);
     if (n > e10 + 1) {
       *first++ = '.';
-      std::memcpy(first, d + e10 + 1, static_cast<std::size_t>(n - e10 - 1));
-      first += n - e10 - 1;
+      first = Put(first, last, d + e10 + 1, n - e10 - 1);
     }
   } else {  // 0.000ddd: -e10 - 1 zeros after the point
     *first++ = '0';
     *first++ = '.';
     for (int i = 0; i < -e10 - 1; ++i) *first++ = '0';
-    std::memcpy(first, d, static_cast<std::size_t>(n));
-    first += n;
+    first = Put(first, last, d, n);
   }
   return first;
 }
@@ -145,14 +159,17 @@ char* PrintFixed6(char* first, char* last, double v) {
   if (m < 0) return std::to_chars(first, last, v, std::chars_format::fixed, 6).ptr;
   if (negative) *first++ = '-';  // printf keeps the sign of a negative value that rounds to 0
   const std::uint64_t whole = static_cast<std::uint64_t>(m) / 1000000;
+  const std::uint32_t micro = static_cast<std::uint32_t>(static_cast<std::uint64_t>(m) - whole * 1000000);
   char d[20];
-  int n = 1;
-  for (std::uint64_t w = whole; w >= 10; w /= 10) ++n;
-  Digits(whole, n, d);
-  std::memcpy(first, d, static_cast<std::size_t>(n));
-  first += n;
+  int n = 0;
+  for (std::uint64_t w = whole;; w /= 10) {  // the integer part's digits, least significant first
+    d[n++] = static_cast<char>('0' + w % 10);
+    if (w < 10) break;
+  }
+  while (n > 0) *first++ = d[--n];
   *first++ = '.';
-  Digits(static_cast<std::uint64_t>(m) % 1000000, 6, first);
+  Digits(micro / 10, 5, first);
+  first[5] = static_cast<char>('0' + micro % 10);
   return first + 6;
 }
 
