@@ -6,8 +6,6 @@
 #include "refshape/io/demand.h"
 #include <cmath>
 #include <kdl/chain.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
@@ -42,6 +40,73 @@ Eigen::Isometry3d FromKdl(const KDL::Frame& F) {
 }
 
 KDL::Vector ToKdl(const Eigen::Vector3d& v) { return KDL::Vector(v.x(), v.y(), v.z()); }
+Eigen::Vector3d FromKdl(const KDL::Vector& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+// One segment of a chain model as the constants of the fixed-size passes below (SI units). The
+// segment's joint frame J is the child link frame L at q = 0: X_PL(q) = X_PJ * Rot(a, q) (revolute)
+// or X_PJ * Trans(a q) (prismatic), a the unit axis in J (= in L: Rot(a, q) a = a). With Rodrigues'
+// formula Rot(a, q) = cos q (I - a a^T) + sin q [a]x + a a^T, the rotation of X_PL is
+// R_cos cos q + R_sin sin q + R_const: three constant matrices, no rotation product per tick.
+struct ChainSegment {
+  enum class Kind { kFixed, kRevolute, kPrismatic };
+  Kind kind = Kind::kFixed;
+  Eigen::Matrix3d R_PJ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d R_cos = Eigen::Matrix3d::Zero(), R_sin = Eigen::Matrix3d::Zero(),
+                  R_const = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d p_PJ = Eigen::Vector3d::Zero();   // J's origin in P [m]
+  Eigen::Vector3d a = Eigen::Vector3d::UnitZ();      // unit joint axis in J and L
+  Eigen::Vector3d a_P = Eigen::Vector3d::UnitZ();    // R_PJ a: the prismatic joint's direction in P
+  double m = 0.0;                                    // mass [kg]
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();       // m c, c the centre of mass in L [kg m]
+  Eigen::Matrix3d I_O = Eigen::Matrix3d::Zero();     // rotational inertia about L's origin, L axes [kg m^2]
+};
+
+// The rotation R_PL (L axes to P axes) and origin p_PL (in P) of X_PL(q).
+inline void SegmentTransform(const ChainSegment& s, double q, Eigen::Matrix3d* R, Eigen::Vector3d* p) {
+  switch (s.kind) {
+    case ChainSegment::Kind::kRevolute:
+      *R = s.R_cos * std::cos(q) + s.R_sin * std::sin(q) + s.R_const;
+      *p = s.p_PJ;
+      return;
+    case ChainSegment::Kind::kPrismatic:
+      *R = s.R_PJ;
+      *p = s.p_PJ + s.a_P * q;
+      return;
+    case ChainSegment::Kind::kFixed:
+      break;
+  }
+  *R = s.R_PJ;
+  *p = s.p_PJ;
+}
+
+ChainSegment MakeChainSegment(const KDL::Segment& seg) {
+  ChainSegment s;
+  const KDL::Frame F_PJ = seg.getFrameToTip();  // KDL: the tip at q = 0, i.e. X_PJ
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s.R_PJ(i, j) = F_PJ.M(i, j);
+  s.p_PJ = FromKdl(F_PJ.p);
+  const KDL::Joint& joint = seg.getJoint();
+  if (joint.getType() != KDL::Joint::None) {
+    // KDL stores the axis in P; the model's constructor made its segments RotAxis or TransAxis only.
+    s.kind = joint.getType() == KDL::Joint::TransAxis ? ChainSegment::Kind::kPrismatic
+                                                      : ChainSegment::Kind::kRevolute;
+    s.a = (s.R_PJ.transpose() * FromKdl(joint.JointAxis())).normalized();
+    s.a_P = s.R_PJ * s.a;
+    const Eigen::Matrix3d aaT = s.a * s.a.transpose();
+    Eigen::Matrix3d a_x;
+    a_x << 0.0, -s.a.z(), s.a.y(), s.a.z(), 0.0, -s.a.x(), -s.a.y(), s.a.x(), 0.0;
+    s.R_cos = s.R_PJ * (Eigen::Matrix3d::Identity() - aaT);
+    s.R_sin = s.R_PJ * a_x;
+    s.R_const = s.R_PJ * aaT;
+  }
+  const KDL::RigidBodyInertia& I = seg.getInertia();
+  s.m = I.getMass();
+  s.h = s.m * FromKdl(I.getCOG());
+  const KDL::RotationalInertia I_O = I.getRotationalInertia();  // KDL: about the segment's origin
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s.I_O(i, j) = I_O.data[3 * i + j];
+  return s;
+}
 
 // Rigid-body inertia of a mass with COM c and rotational inertia I_C (about the COM, link axes).
 KDL::RigidBodyInertia MakeInertia(double mass, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_C) {
@@ -119,13 +184,16 @@ struct RobotModel::Impl {
   std::unique_ptr<KDL::TreeFkSolverPos_recursive> fk;
   std::unique_ptr<KDL::TreeJntToJacSolver> jac;
   std::unique_ptr<KDL::TreeIdSolver_RNE> rne_gravity;    // gravity g_B
-  // When the tree is a single chain (e.g. an arm whose frozen hand was lumped, LumpFixedLinks), KDL's
-  // chain FK/Jacobian solvers and ChainStaticGravity give the same results several times faster: the
-  // tree solvers walk std::maps keyed by segment name.
+  // When the tree is a single chain (e.g. an arm whose frozen hand was lumped, LumpFixedLinks), the
+  // per-tick queries are fixed-size passes over `segments` (FixedChainPose, FixedChainRne) and G(q)
+  // is ChainStaticGravity: KDL's tree solvers walk std::maps keyed by segment name, and even KDL's
+  // chain operations (Segment::pose with its Rot2, spatial products through the library) cost
+  // several times more. KDL's tree solvers stay the reference they are tested against (tests/sim:
+  // RobotModel.FixedSizeChainPassesEqualKdlsTreeSolvers*).
   KDL::Chain chain;
-  bool is_chain = false;  // then G(q) comes from ChainStaticGravity
-  std::unique_ptr<KDL::ChainFkSolverPos_recursive> chain_fk;
-  std::unique_ptr<KDL::ChainJntToJacSolver> chain_jac;
+  bool is_chain = false;
+  std::vector<ChainSegment> segments;  // chain.getSegment(i) as constants
+  std::vector<bool> dof_prismatic;     // per dof of the chain
   std::vector<int> chain_position;  // per link index: 1-based segment count in `chain`, 0 = not on it
   std::unique_ptr<KDL::TreeIdSolver_RNE> rne_no_gravity;  // for H(q)
 
@@ -139,8 +207,7 @@ struct RobotModel::Impl {
     const Eigen::Vector3d g_B = options.X_WB.linear().transpose() * options.gravity_W;
     rne_gravity = std::make_unique<KDL::TreeIdSolver_RNE>(tree, ToKdl(g_B));
     is_chain = false;
-    chain_fk.reset();
-    chain_jac.reset();
+    segments.clear();
     // A chain: every segment has at most one child, and the chain's joints are the dofs in order.
     bool single_path = true;
     std::string tip = tree.getRootSegment()->first;
@@ -161,14 +228,22 @@ struct RobotModel::Impl {
       scratch_segment.assign(chain.getNrOfJoints(), 0);
       scratch_moment.assign(chain.getNrOfSegments(), KDL::Vector::Zero());
       scratch_mass.assign(chain.getNrOfSegments(), 0.0);
-      chain_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain);
-      chain_jac = std::make_unique<KDL::ChainJntToJacSolver>(chain);
-      ag_kdl = -KDL::Twist(g_B_kdl, KDL::Vector::Zero());
-      rne_X.assign(chain.getNrOfSegments(), KDL::Frame::Identity());
-      rne_S.assign(chain.getNrOfSegments(), KDL::Twist::Zero());
-      rne_f0.assign(chain.getNrOfSegments(), KDL::Wrench::Zero());
-      rne_f1.assign(chain.getNrOfSegments(), KDL::Wrench::Zero());
-      jac_columns.assign(chain.getNrOfJoints(), KDL::Twist::Zero());
+      g_B_eigen = g_B;
+      const unsigned ns = chain.getNrOfSegments();
+      dof_prismatic.clear();
+      for (unsigned i = 0; i < ns; ++i) {
+        segments.push_back(MakeChainSegment(chain.getSegment(i)));
+        if (segments.back().kind != ChainSegment::Kind::kFixed)
+          dof_prismatic.push_back(segments.back().kind == ChainSegment::Kind::kPrismatic);
+      }
+      rne_R.assign(ns, Eigen::Matrix3d::Identity());
+      rne_p.assign(ns, Eigen::Vector3d::Zero());
+      rne_f0.assign(ns, Eigen::Vector3d::Zero());
+      rne_f1.assign(ns, Eigen::Vector3d::Zero());
+      rne_n0.assign(ns, Eigen::Vector3d::Zero());
+      rne_n1.assign(ns, Eigen::Vector3d::Zero());
+      axis_W.assign(chain.getNrOfJoints(), Eigen::Vector3d::Zero());
+      origin_W.assign(chain.getNrOfJoints(), Eigen::Vector3d::Zero());
       chain_position.assign(segment_names.size(), 0);
       for (unsigned i = 0; i < chain.getNrOfSegments(); ++i)
         for (std::size_t l = 0; l < segment_names.size(); ++l)
@@ -220,90 +295,128 @@ struct RobotModel::Impl {
     }
   }
   // Recursive Newton-Euler on the chain for tau1 = ID(q, qd, qdd) and, when tau0 is given, tau0 =
-  // ID(q, qd, 0) (the bias c + G) in the same pass: the segment poses, joint twists, velocities and
-  // v x (I v) do not depend on qdd, so they are computed once for both. Every quantity is the same
-  // sequence of KDL operations as in KDL's RNE solvers (ChainIdSolver_RNE, and TreeIdSolver_RNE on
-  // a tree that is a chain), so each result equals theirs bit for bit (tests/sim: RobotModel tests),
-  // without the tree solver's std::map lookups by segment name and at the cost of ~1.3 passes
-  // instead of two.
-  void ChainRne(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
-                const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau1,
-                Eigen::Ref<Eigen::VectorXd>* tau0) const {
-    const unsigned ns = chain.getNrOfSegments();
+  // ID(q, qd, 0) (the bias c + G) in the same pass: the segment transforms, angular velocities and
+  // the velocity-product terms do not depend on qdd, so they are computed once for both. Link i's
+  // quantities are in its own frame L_i: angular velocity w, angular acceleration wd, the classical
+  // acceleration a of its origin (gravity enters as the base accelerating at -g_B), and the wrench
+  // (f, n about the origin) its parent exerts on it:
+  //   w_i  = R^T w_p + a qd                      (prismatic: R^T w_p)
+  //   wd_i = R^T wd_p + (R^T w_p) x a qd + a qdd (prismatic: R^T wd_p)
+  //   a_i  = R^T (a_p + wd_p x p + w_p x (w_p x p))  (prismatic: + 2 w_i x a qd + a qdd)
+  //   f_i  = m a_i + wd_i x h + w_i x (w_i x h) + sum_children R_c f_c
+  //   n_i  = I_O wd_i + w_i x I_O w_i + h x a_i + sum_children (R_c n_c + p_c x R_c f_c)
+  //   tau_i = a . n_i (revolute), a . f_i (prismatic)
+  // with (R, p) = X_{parent,i}(q_i), h = m c and I_O the inertia about L_i's origin. Fixed-size
+  // Eigen algebra on precomputed constants: equal to KDL's RNE to round-off (~1e-15 relative; tested
+  // against KDL's tree solver at 1e-12 relative over random states), not bit for bit.
+  void FixedChainRne(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau1,
+                     Eigen::Ref<Eigen::VectorXd>* tau0) const {
+    using Eigen::Matrix3d;
+    using Eigen::Vector3d;
+    using Kind = ChainSegment::Kind;
+    const int ns = static_cast<int>(segments.size());
     const bool both = tau0 != nullptr;
-    KDL::Twist v, a0, a1;
-    unsigned j = 0;
-    for (unsigned i = 0; i < ns; ++i) {
-      const KDL::Segment& seg = chain.getSegment(i);
+    Vector3d w = Vector3d::Zero(), wd1 = Vector3d::Zero(), wd0 = Vector3d::Zero();
+    Vector3d a1 = -g_B_eigen, a0 = -g_B_eigen;
+    int j = 0;
+    for (int i = 0; i < ns; ++i) {
+      const ChainSegment& s = segments[static_cast<std::size_t>(i)];
       double q_ = 0.0, qd_ = 0.0, qdd_ = 0.0;
-      if (seg.getJoint().getType() != KDL::Joint::None) {
+      if (s.kind != Kind::kFixed) {
         q_ = q[j];
         qd_ = qd[j];
         qdd_ = qdd[j];
         ++j;
       }
-      KDL::Frame& X = rne_X[i];
-      KDL::Twist& S = rne_S[i];
-      X = seg.pose(q_);
-      const KDL::Twist vj = X.M.Inverse(seg.twist(q_, qd_));
-      S = X.M.Inverse(seg.twist(q_, 1.0));
-      if (i == 0) {
-        v = vj;
-        const KDL::Twist a_parent = X.Inverse(ag_kdl);
-        a1 = a_parent + S * qdd_ + v * vj;
-        if (both) a0 = a_parent + S * 0.0 + v * vj;
-      } else {
-        v = X.Inverse(v) + vj;
-        a1 = X.Inverse(a1) + S * qdd_ + v * vj;
-        if (both) a0 = X.Inverse(a0) + S * 0.0 + v * vj;
+      Matrix3d& R = rne_R[static_cast<std::size_t>(i)];
+      Vector3d& p = rne_p[static_cast<std::size_t>(i)];
+      SegmentTransform(s, q_, &R, &p);
+      const Vector3d centripetal = w.cross(w.cross(p));  // the parent's, at this origin, in P
+      const Vector3d w_in = R.transpose() * w;
+      a1 = R.transpose() * (a1 + wd1.cross(p) + centripetal);
+      wd1 = R.transpose() * wd1;
+      if (both) {
+        a0 = R.transpose() * (a0 + wd0.cross(p) + centripetal);
+        wd0 = R.transpose() * wd0;
       }
-      const KDL::RigidBodyInertia& I = seg.getInertia();
-      const KDL::Wrench vIv = v * (I * v);
-      rne_f1[i] = I * a1 + vIv;
-      if (both) rne_f0[i] = I * a0 + vIv;
+      w = w_in;
+      if (s.kind == Kind::kRevolute) {
+        const Vector3d w_joint = s.a * qd_;
+        w += w_joint;
+        const Vector3d coriolis = w_in.cross(w_joint);
+        wd1 += coriolis + s.a * qdd_;
+        if (both) wd0 += coriolis;
+      } else if (s.kind == Kind::kPrismatic) {
+        const Vector3d coriolis = 2.0 * w.cross(s.a * qd_);
+        a1 += coriolis + s.a * qdd_;
+        if (both) a0 += coriolis;
+      }
+      const Vector3d velocity_force = w.cross(w.cross(s.h));
+      const Vector3d velocity_moment = w.cross(s.I_O * w);
+      rne_f1[static_cast<std::size_t>(i)] = s.m * a1 + wd1.cross(s.h) + velocity_force;
+      rne_n1[static_cast<std::size_t>(i)] = s.I_O * wd1 + s.h.cross(a1) + velocity_moment;
+      if (both) {
+        rne_f0[static_cast<std::size_t>(i)] = s.m * a0 + wd0.cross(s.h) + velocity_force;
+        rne_n0[static_cast<std::size_t>(i)] = s.I_O * wd0 + s.h.cross(a0) + velocity_moment;
+      }
     }
-    int k = static_cast<int>(j) - 1;
-    for (int i = static_cast<int>(ns) - 1; i >= 0; --i) {
-      const unsigned u = static_cast<unsigned>(i);
-      if (chain.getSegment(u).getJoint().getType() != KDL::Joint::None) {
-        tau1[k] = KDL::dot(rne_S[u], rne_f1[u]);
-        if (both) (*tau0)[k] = KDL::dot(rne_S[u], rne_f0[u]);
-        --k;
+    for (int i = ns - 1; i >= 0; --i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      if (i + 1 < ns) {  // the child's wrench, moved into this frame
+        const Matrix3d& R = rne_R[u + 1];
+        const Vector3d& p = rne_p[u + 1];
+        const Vector3d f1 = R * rne_f1[u + 1];
+        rne_f1[u] += f1;
+        rne_n1[u] += R * rne_n1[u + 1] + p.cross(f1);
+        if (both) {
+          const Vector3d f0 = R * rne_f0[u + 1];
+          rne_f0[u] += f0;
+          rne_n0[u] += R * rne_n0[u + 1] + p.cross(f0);
+        }
       }
-      if (i != 0) {
-        rne_f1[u - 1] = rne_f1[u - 1] + rne_X[u] * rne_f1[u];
-        if (both) rne_f0[u - 1] = rne_f0[u - 1] + rne_X[u] * rne_f0[u];
-      }
+      const ChainSegment& s = segments[u];
+      if (s.kind == Kind::kFixed) continue;
+      --j;
+      const bool revolute = s.kind == Kind::kRevolute;
+      tau1[j] = s.a.dot(revolute ? rne_n1[u] : rne_f1[u]);
+      if (both) (*tau0)[j] = s.a.dot(revolute ? rne_n0[u] : rne_f0[u]);
     }
   }
-  KDL::Twist ag_kdl = KDL::Twist::Zero();
-  mutable std::vector<KDL::Frame> rne_X;
-  mutable std::vector<KDL::Twist> rne_S, jac_columns;
-  mutable std::vector<KDL::Wrench> rne_f0, rne_f1;
+  Eigen::Vector3d g_B_eigen = Eigen::Vector3d::Zero();
+  mutable std::vector<Eigen::Matrix3d> rne_R;  // per segment: R_PL(q) and p_PL(q)
+  mutable std::vector<Eigen::Vector3d> rne_p, rne_f0, rne_f1, rne_n0, rne_n1;
 
-  // X_BL of the chain's first `segments` segments in `frame`, and the Jacobian of that frame's origin
-  // (KDL's convention: columns are twists in B, reference point at the link origin) in jac_kdl, in
-  // one pass: the same KDL operations as ChainFkSolverPos_recursive followed by ChainJntToJacSolver
-  // (equal bit for bit), without the second walk down the chain and without moving the reference
-  // point of the columns not reached yet (zero).
-  void ChainFrameAndJacobian(int segments) const {
-    KDL::Frame T = KDL::Frame::Identity();
-    KDL::Twist t = KDL::Twist::Zero();
-    unsigned j = 0;
-    for (unsigned i = 0; i < static_cast<unsigned>(segments); ++i) {
-      const KDL::Segment& seg = chain.getSegment(i);
-      const bool moves = seg.getJoint().getType() != KDL::Joint::None;
-      const KDL::Frame total = T * seg.pose(moves ? q_kdl(j) : 0.0);
-      if (moves) t = T.M * seg.twist(q_kdl(j), 1.0);
-      const KDL::Vector d = total.p - T.p;
-      for (unsigned c = 0; c < j; ++c) jac_columns[c] = jac_columns[c].RefPoint(d);
-      if (moves) jac_columns[j++] = t;
-      T = total;
+  // X_WL of the chain's first `count` segments (R_WL, p_WL) and, when `jacobian`, each of its dofs'
+  // axis z_j and origin o_j in W (axis_W, origin_W): the translational Jacobian of a point P on
+  // that link is then z_j x (p_WP - o_j) (revolute) or z_j (prismatic). Fixed-size, from X_WB.
+  // Returns the number of dofs before the link (those that move it).
+  int FixedChainPose(const Eigen::Ref<const Eigen::VectorXd>& q, int count, bool jacobian,
+                     Eigen::Matrix3d* R_WL, Eigen::Vector3d* p_WL) const {
+    Eigen::Matrix3d R = options.X_WB.linear();
+    Eigen::Vector3d p = options.X_WB.translation();
+    Eigen::Matrix3d R_PL;
+    Eigen::Vector3d p_PL;
+    int j = 0;
+    for (int i = 0; i < count; ++i) {
+      const ChainSegment& s = segments[static_cast<std::size_t>(i)];
+      const bool moves = s.kind != ChainSegment::Kind::kFixed;
+      SegmentTransform(s, moves ? q[j] : 0.0, &R_PL, &p_PL);
+      p += R * p_PL;
+      R = R * R_PL;  // not aliased: Eigen evaluates a product into a temporary
+      if (moves) {
+        if (jacobian) {
+          axis_W[static_cast<std::size_t>(j)] = R * s.a;
+          origin_W[static_cast<std::size_t>(j)] = p;
+        }
+        ++j;
+      }
     }
-    frame = T;
-    jac_kdl.data.setZero();
-    for (unsigned c = 0; c < j; ++c) jac_kdl.setColumn(c, jac_columns[c]);
+    *R_WL = R;
+    *p_WL = p;
+    return j;
   }
+  mutable std::vector<Eigen::Vector3d> axis_W, origin_W;  // per dof
 
   mutable std::vector<KDL::Vector> scratch_axis, scratch_origin, scratch_moment;
   mutable std::vector<double> scratch_mass;
@@ -316,14 +429,17 @@ struct RobotModel::Impl {
     q_kdl.data = q;
   }
 
-  // X_BL in `frame`.
+  // X_BL in `frame` (KDL's tree solver).
   void LinkFrame(const Eigen::Ref<const Eigen::VectorXd>& q, int link_index) const {
     REFSHAPE_DEMAND(link_index >= 0 && link_index < static_cast<int>(segment_names.size()));
     Load(q);
-    const int pos = chain_fk ? chain_position[static_cast<std::size_t>(link_index)] : 0;
-    [[maybe_unused]] const int rc = pos > 0 ? chain_fk->JntToCart(q_kdl, frame, pos)
-                                            : fk->JntToCart(q_kdl, frame, segment_names[link_index]);
+    [[maybe_unused]] const int rc = fk->JntToCart(q_kdl, frame, segment_names[link_index]);
     REFSHAPE_DEMAND(rc >= 0);
+  }
+  // 1-based count of chain segments up to the link, 0 if the model is no chain or the link is the root.
+  int ChainCount(int link_index) const {
+    REFSHAPE_DEMAND(link_index >= 0 && link_index < static_cast<int>(segment_names.size()));
+    return is_chain ? chain_position[static_cast<std::size_t>(link_index)] : 0;
   }
 };
 
@@ -453,12 +569,33 @@ void RobotModel::SetGravity(const Eigen::Vector3d& gravity_W) {
 
 Eigen::Isometry3d RobotModel::LinkPose(const Eigen::Ref<const Eigen::VectorXd>& q,
                                        int link_index) const {
-  impl_->LinkFrame(q, link_index);
-  return impl_->options.X_WB * FromKdl(impl_->frame);
+  const Impl& m = *impl_;
+  const int count = m.ChainCount(link_index);
+  if (count > 0) {
+    REFSHAPE_DEMAND(q.size() == num_dofs());
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    m.FixedChainPose(q, count, false, &R, &p);
+    X.linear() = R;
+    X.translation() = p;
+    return X;
+  }
+  m.LinkFrame(q, link_index);
+  return m.options.X_WB * FromKdl(m.frame);
 }
 
 Eigen::Vector3d RobotModel::PointPosition(const Eigen::Ref<const Eigen::VectorXd>& q,
                                           int link_index, const Eigen::Vector3d& p_LP) const {
+  const Impl& m = *impl_;
+  const int count = m.ChainCount(link_index);
+  if (count > 0) {  // the same operations as PointPositionAndJacobian's position (bit for bit)
+    REFSHAPE_DEMAND(q.size() == num_dofs());
+    Eigen::Matrix3d R_WL;
+    Eigen::Vector3d p_WL;
+    m.FixedChainPose(q, count, false, &R_WL, &p_WL);
+    return R_WL * p_LP + p_WL;
+  }
   return LinkPose(q, link_index) * p_LP;
 }
 
@@ -467,16 +604,30 @@ void RobotModel::PointPositionAndJacobian(
     Eigen::Vector3d* p_WP, Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J_WP) const {
   const Impl& m = *impl_;
   REFSHAPE_DEMAND(J_WP.cols() == num_dofs());
-  REFSHAPE_DEMAND(link_index >= 0 && link_index < num_links());
-  const int pos = m.chain_jac ? m.chain_position[static_cast<std::size_t>(link_index)] : 0;
-  if (pos > 0) {
-    m.Load(q);
-    m.ChainFrameAndJacobian(pos);
-  } else {
-    m.LinkFrame(q, link_index);
-    [[maybe_unused]] const int rc = m.jac->JntToJac(m.q_kdl, m.jac_kdl, m.segment_names[link_index]);
-    REFSHAPE_DEMAND(rc >= 0);
+  const int count = m.ChainCount(link_index);
+  if (count > 0) {
+    REFSHAPE_DEMAND(q.size() == num_dofs());
+    Eigen::Matrix3d R_WL;
+    Eigen::Vector3d p_WL;
+    // Only the dofs before the link move it: FixedChainPose filled the first `reached` of them.
+    const int reached = m.FixedChainPose(q, count, true, &R_WL, &p_WL);
+    const Eigen::Vector3d p = R_WL * p_LP + p_WL;
+    if (p_WP != nullptr) *p_WP = p;
+    for (int c = 0; c < J_WP.cols(); ++c) {
+      const std::size_t u = static_cast<std::size_t>(c);
+      if (c >= reached) {
+        J_WP.col(c).setZero();
+      } else if (m.dof_prismatic[u]) {
+        J_WP.col(c) = m.axis_W[u];
+      } else {
+        J_WP.col(c) = m.axis_W[u].cross(p - m.origin_W[u]);
+      }
+    }
+    return;
   }
+  m.LinkFrame(q, link_index);
+  [[maybe_unused]] const int rc = m.jac->JntToJac(m.q_kdl, m.jac_kdl, m.segment_names[link_index]);
+  REFSHAPE_DEMAND(rc >= 0);
   const Eigen::Isometry3d X_BL = FromKdl(m.frame);
   const Eigen::Vector3d p_BP = X_BL * p_LP;
   if (p_WP != nullptr) *p_WP = m.options.X_WB * p_BP;
@@ -535,7 +686,7 @@ void RobotModel::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
   REFSHAPE_DEMAND(q.size() == num_dofs() && qd.size() == num_dofs() && qdd.size() == num_dofs() &&
                   tau.size() == num_dofs());
   if (m.is_chain) {
-    m.ChainRne(q, qd, qdd, tau, nullptr);
+    m.FixedChainRne(q, qd, qdd, tau, nullptr);
     return;
   }
   m.Load(q);
@@ -556,7 +707,7 @@ void RobotModel::InverseDynamicsAndBias(const Eigen::Ref<const Eigen::VectorXd>&
   REFSHAPE_DEMAND(q.size() == num_dofs() && qd.size() == num_dofs() && qdd.size() == num_dofs() &&
                   tau.size() == num_dofs() && bias.size() == num_dofs());
   if (m.is_chain) {
-    m.ChainRne(q, qd, qdd, tau, &bias);
+    m.FixedChainRne(q, qd, qdd, tau, &bias);
     return;
   }
   InverseDynamics(q, qd, m.zeros.data, bias);

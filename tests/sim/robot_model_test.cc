@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <utility>
 
 #include "model_test_robots.h"
 
@@ -251,51 +254,133 @@ TEST(RobotModel, InverseDynamicsAtRestIsGravity) {
 // exactly zero), so the two Newton-Euler paths must agree bit for bit; the kinematics to round-off
 // (KDL's tree Jacobian composes differently; the chain pass equals KDL's chain solvers, which the
 // byte-identical timeseries.csv of the shipped runs against the previous build shows).
-TEST(RobotModel, ChainPassesEqualKdlsTreeSolversBitForBit) {
-  const RobotDescription chain = MakeLwrLikeArm();
+// A chain with everything the fixed-size passes distinguish: skew revolute and prismatic axes,
+// rotated joint frames, a fixed segment with mass mid-chain, off-diagonal inertias about rotated,
+// offset centres of mass, a continuous joint and a massless fixed tool.
+RobotDescription MakeMixedChain() {
+  using testing::MakeJoint;
+  using testing::MakeLink;
+  Eigen::Matrix3d inertia;
+  inertia << 0.02, 0.003, -0.001, 0.003, 0.015, 0.002, -0.001, 0.002, 0.01;
+  RobotDescription d;
+  d.name = "mixed_chain";
+  d.links.push_back(MakeLink("base", -1, 2.0, Eigen::Vector3d(0, 0, 0.05)));
+  d.links.push_back(MakeLink("l1", 0, 1.7, {0.02, -0.01, 0.12}, inertia, {0.1, 0.2, -0.3}));
+  d.joints.push_back(MakeJoint("r1", JointType::kRevolute, 0, 1, Pose({0, 0, 0.1}, {0.1, -0.2, 0.3}),
+                               Eigen::Vector3d(0.2, -0.3, 0.9)));
+  d.links.push_back(MakeLink("l2", 1, 1.1, {-0.03, 0.04, 0.06}, 0.7 * inertia, {-0.4, 0.0, 0.2}));
+  d.joints.push_back(MakeJoint("p2", JointType::kPrismatic, 1, 2, Pose({0.05, 0.0, 0.2}, {0.0, 0.5, 0.0}),
+                               Eigen::Vector3d(0.6, 0.0, 0.8), -0.3, 0.3));
+  d.links.push_back(MakeLink("l3_fixed", 2, 0.6, {0.01, 0.02, 0.03}, 0.4 * inertia));
+  d.joints.push_back(MakeJoint("f3", JointType::kFixed, 2, 3, Pose({0.0, 0.1, 0.15}, {0.3, 0.0, -0.6}),
+                               Eigen::Vector3d::UnitZ()));
+  d.links.push_back(MakeLink("l4", 3, 0.9, {0.0, -0.02, 0.08}, 0.5 * inertia, {0.0, 0.3, 0.0}));
+  d.joints.push_back(MakeJoint("r4", JointType::kRevolute, 3, 4, Pose({0.0, 0.0, 0.18}, {-0.2, 0.1, 0.0}),
+                               -Eigen::Vector3d::UnitY()));
+  d.links.push_back(MakeLink("l5", 4, 0.4, {0.01, 0.0, 0.04}, 0.2 * inertia));
+  d.joints.push_back(MakeJoint("c5", JointType::kContinuous, 4, 5, Pose({0.0, 0.03, 0.12}),
+                               Eigen::Vector3d(1.0, 1.0, 0.0)));
+  d.links.push_back(MakeLink("tool", 5, 0.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()));
+  d.joints.push_back(MakeJoint("tool_joint", JointType::kFixed, 5, 6, Pose({0.0, 0.0, 0.07}, {0.0, 0.0, 0.4}),
+                               Eigen::Vector3d::UnitZ()));
+  return d;
+}
+
+// The chain plus a massless fixed leaf on its first moving link: a tree, so that RobotModel uses
+// KDL's tree solvers (FK, Jacobian, RNE) on the same dynamics. That is the reference.
+RobotDescription WithLeaf(const RobotDescription& chain) {
   RobotDescription tree = chain;
   const int leaf = static_cast<int>(tree.links.size());
   tree.links.push_back(testing::MakeLink("leaf", static_cast<int>(tree.joints.size()), 0.0, Eigen::Vector3d::Zero(),
                                          Eigen::Matrix3d::Zero()));
-  tree.joints.push_back(testing::MakeJoint("leaf_joint", JointType::kFixed, 3, leaf, Pose({0.02, 0.0, 0.05}),
+  tree.joints.push_back(testing::MakeJoint("leaf_joint", JointType::kFixed, 1, leaf, Pose({0.02, 0.0, 0.05}),
                                            Eigen::Vector3d::UnitZ()));
-  RobotModelOptions options;
-  options.X_WB = SkewBase();
-  const RobotModel a(chain, options), b(tree, options);
-  const RobotModel c(chain);  // at the identity base: PointPosition is then X_BL p_LP, no X_WB product
-  ASSERT_EQ(a.num_dofs(), 7);
-  ASSERT_EQ(b.num_dofs(), 7);
-  std::mt19937_64 rng(1414);
-  const int tool = a.num_links() - 1;  // the fixed tool link past the last joint
+  return tree;
+}
+
+// Largest |a - b| over the largest |b| (or 1 if all |b| < 1): the tolerance of the comparisons below
+// is relative to the size of the quantity, not per entry (an entry near 0 has no relative accuracy).
+double RelativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+// The fixed-size chain passes (a) against KDL's tree solvers (b) over random states: tau, the bias,
+// link poses, point positions and Jacobians on every link, to kRelTol. Returns the largest relative
+// differences seen (tau/bias, kinematics) for the caller to print.
+constexpr double kRelTol = 1e-12;
+std::pair<double, double> ExpectChainEqualsKdl(const RobotDescription& chain, const RobotModelOptions& options,
+                                               int trials, unsigned seed) {
+  const RobotModel a(chain, options), b(WithLeaf(chain), options);
+  const int n = a.num_dofs();
+  EXPECT_EQ(b.num_dofs(), n);
+  std::mt19937_64 rng(seed);
   const Eigen::Vector3d p_LP(0.01, -0.02, 0.03);
-  for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd q = RandomQ(7, rng), qd = RandomQ(7, rng, 2.0), qdd = RandomQ(7, rng, 5.0);
-    Eigen::VectorXd ta(7), tb(7), ba(7), bb(7), t2(7);
+  double worst_dynamics = 0.0, worst_kinematics = 0.0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Eigen::VectorXd q = RandomQ(n, rng, 2.5), qd = RandomQ(n, rng, 3.0), qdd = RandomQ(n, rng, 20.0);
+    Eigen::VectorXd ta(n), tb(n), ba(n), bb(n), t2(n);
     a.InverseDynamicsAndBias(q, qd, qdd, ta, ba);
     b.InverseDynamicsAndBias(q, qd, qdd, tb, bb);
-    for (int i = 0; i < 7; ++i) {
-      EXPECT_EQ(ta(i), tb(i)) << trial << " joint " << i;
-      EXPECT_EQ(ba(i), bb(i)) << trial << " joint " << i;
-    }
+    const double e = std::max(RelativeError(ta, tb), RelativeError(ba, bb));
+    worst_dynamics = std::max(worst_dynamics, e);
+    EXPECT_LT(e, kRelTol) << chain.name << " trial " << trial;
     a.InverseDynamics(q, qd, qdd, t2);
-    EXPECT_EQ(t2, ta);  // the pair equals the single call
-    a.InverseDynamics(q, qd, Eigen::VectorXd::Zero(7), t2);
+    EXPECT_EQ(t2, ta);  // the pair equals the single call, bit for bit
+    a.InverseDynamics(q, qd, Eigen::VectorXd::Zero(n), t2);
     EXPECT_EQ(t2, ba);
     // Not a tautology of the pair: the bias is the velocity product plus gravity, tau adds H qdd.
-    EXPECT_LT((ta - ba - a.MassMatrix(q) * qdd).cwiseAbs().maxCoeff(), 1e-10);
-    for (int link : {3, 5, tool}) {
+    EXPECT_LT(RelativeError(ta - ba, a.MassMatrix(q) * qdd), kRelTol) << chain.name << " trial " << trial;
+    for (int link = 1; link < a.num_links(); ++link) {
       Eigen::Vector3d pa, pb;
-      Eigen::Matrix<double, 3, Eigen::Dynamic> Ja(3, 7), Jb(3, 7);
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Ja(3, n), Jb(3, n);
       a.PointPositionAndJacobian(q, link, p_LP, &pa, Ja);
       b.PointPositionAndJacobian(q, link, p_LP, &pb, Jb);
-      // The tree's FK and Jacobian solvers compose in another order: equal to round-off only.
-      EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 1e-15) << trial << " link " << link;
-      EXPECT_LT((Ja - Jb).cwiseAbs().maxCoeff(), 1e-14) << trial << " link " << link;
-      Eigen::Vector3d pc;
-      Eigen::Matrix<double, 3, Eigen::Dynamic> Jc(3, 7);
-      c.PointPositionAndJacobian(q, link, p_LP, &pc, Jc);
-      EXPECT_EQ(pc, c.PointPosition(q, link, p_LP)) << trial << " link " << link;  // KDL's chain FK, bit for bit
+      const double k = std::max({RelativeError(pa, pb), RelativeError(Ja, Jb),
+                                 RelativeError(a.LinkPose(q, link).matrix(), b.LinkPose(q, link).matrix())});
+      worst_kinematics = std::max(worst_kinematics, k);
+      EXPECT_LT(k, kRelTol) << chain.name << " trial " << trial << " link " << link;
+      EXPECT_EQ(pa, a.PointPosition(q, link, p_LP)) << trial << " link " << link;  // one FK, bit for bit
+      EXPECT_EQ(Ja, a.PointJacobian(q, link, p_LP)) << trial << " link " << link;
     }
+  }
+  return {worst_dynamics, worst_kinematics};
+}
+
+TEST(RobotModel, FixedSizeChainPassesEqualKdlsTreeSolvers) {
+  RobotModelOptions options;
+  options.X_WB = SkewBase();
+  options.gravity_W = Eigen::Vector3d(0.3, -0.2, -9.7);
+  for (const RobotDescription& d : {MakeLwrLikeArm(), MakeMixedChain()}) {
+    const auto [dynamics, kinematics] = ExpectChainEqualsKdl(d, options, 300, 1414);
+    std::printf("%s: largest relative difference to KDL: dynamics %.2e, kinematics %.2e\n", d.name.c_str(),
+                dynamics, kinematics);
+  }
+}
+
+TEST(RobotModel, FixedSizeChainPassesEqualKdlsTreeSolversWithMismatchAndNewBase) {
+  RobotModelOptions options;
+  options.mismatch.mass_scale = 1.3;
+  PayloadMass payload;
+  payload.link = "link7";
+  payload.mass = 0.8;
+  payload.p_LC = Eigen::Vector3d(0.01, 0.02, 0.07);
+  payload.I_C = Eigen::Vector3d(1e-3, 2e-3, 1.5e-3).asDiagonal();
+  options.mismatch.payloads = {payload};
+  ExpectChainEqualsKdl(MakeLwrLikeArm(), options, 100, 7);
+  // SetBasePose / SetGravity rebuild the chain's constants: still KDL's results after them.
+  RobotModel a(MakeLwrLikeArm()), b(WithLeaf(MakeLwrLikeArm()));
+  for (RobotModel* m : {&a, &b}) {
+    m->SetBasePose(SkewBase());
+    m->SetGravity(Eigen::Vector3d(1.0, 0.0, -9.0));
+  }
+  std::mt19937_64 rng(8);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = RandomQ(7, rng), qd = RandomQ(7, rng, 2.0), qdd = RandomQ(7, rng, 5.0);
+    Eigen::VectorXd ta(7), tb(7);
+    a.InverseDynamics(q, qd, qdd, ta);
+    b.InverseDynamics(q, qd, qdd, tb);
+    EXPECT_LT(RelativeError(ta, tb), kRelTol) << trial;
+    EXPECT_LT(RelativeError(a.LinkPose(q, 7).matrix(), b.LinkPose(q, 7).matrix()), kRelTol) << trial;
   }
 }
 
