@@ -2,8 +2,8 @@
 
 #include "refshape/io/number_text.h"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -63,7 +63,6 @@ DifferentialIk::DifferentialIk(const RobotModel& model, const DifferentialIkConf
   dq_ = Eigen::VectorXd::Zero(n);
   z_ = Eigen::VectorXd::Zero(n);
   J_.setZero(3, n);
-  J_pinv_.setZero(n, 3);
   Reset(q_home_.cwiseMax(lower_).cwiseMin(upper_));
 }
 
@@ -107,28 +106,46 @@ IkStatus DifferentialIk::StepWithFeedforward(const Eigen::Vector3d& p_des,
   error_prev_ = p_des_prev_ - p_ref_prev_;
   const Eigen::Vector3d dp = ff + (config_.k_ik * dt) * error_prev_;
 
-  // Damped least squares with adaptive damping (fixed-size 3 x 3 algebra: no allocation).
-  const Eigen::Matrix3d JJt = J_ * J_.transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(JJt, Eigen::EigenvaluesOnly);
-  sigma_min_ = std::sqrt(std::max(0.0, eig.eigenvalues()(0)));
+  // Damped least squares with adaptive damping, J^+ = J^T A^-1 with A = J J^T + lambda^2 I, in
+  // fixed-size 3 x 3 algebra and loops over J's columns (no allocation, no dynamic-size product).
+  const Eigen::Index n = J_.cols();
+  Eigen::Matrix3d JJt = Eigen::Matrix3d::Zero();
+  for (Eigen::Index c = 0; c < n; ++c) JJt.noalias() += J_.col(c) * J_.col(c).transpose();
+  JJt_ = JJt;
+  // sigma_min >= epsilon (no damping) exactly when J J^T - epsilon^2 I is positive semi-definite; its
+  // leading principal minors decide that without the eigenvalues (the common, well-conditioned case).
+  const double eps2 = config_.epsilon * config_.epsilon;
+  const Eigen::Matrix3d M = JJt - eps2 * Eigen::Matrix3d::Identity();
+  const double minor2 = M(0, 0) * M(1, 1) - M(0, 1) * M(0, 1);
+  const bool undamped = M(0, 0) > 0.0 && minor2 > 0.0 && M.determinant() > 0.0;
   double lambda2 = 0.0;
-  if (sigma_min_ < config_.epsilon) {
-    const double r = sigma_min_ / config_.epsilon;
-    lambda2 = config_.lambda_max * config_.lambda_max * (1.0 - r * r);
+  if (undamped) {
+    sigma_min_known_ = false;
+  } else {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(JJt, Eigen::EigenvaluesOnly);
+    sigma_min_ = std::sqrt(std::max(0.0, eig.eigenvalues()(0)));
+    sigma_min_known_ = true;
+    if (sigma_min_ < config_.epsilon) {
+      const double r = sigma_min_ / config_.epsilon;
+      lambda2 = config_.lambda_max * config_.lambda_max * (1.0 - r * r);
+    }
   }
   lambda_ = std::sqrt(lambda2);
   Eigen::Matrix3d A = JJt;
   A.diagonal().array() += lambda2;
-  // A is symmetric positive definite here (sigma_min >= epsilon > 0, or lambda > 0 below it).
-  const Eigen::Matrix3d A_inv = Eigen::LDLT<Eigen::Matrix3d>(A).solve(Eigen::Matrix3d::Identity());
-  J_pinv_.noalias() = J_.transpose() * A_inv;
+  // A is symmetric positive definite here (sigma_min >= epsilon > 0, or lambda > 0 below it): its
+  // inverse by cofactors.
+  const Eigen::Matrix3d A_inv = A.inverse();
 
-  dq_.noalias() = J_pinv_ * dp;
+  const Eigen::Vector3d y = A_inv * dp;
+  for (Eigen::Index c = 0; c < n; ++c) dq_(c) = J_.col(c).dot(y);  // J^+ dp
   if (config_.k_null > 0.0) {
     z_ = q_home_ - q_ref_;
-    const Eigen::Vector3d Jz = J_ * z_;
-    z_.noalias() -= J_pinv_ * Jz;  // (I - J^+ J) z
-    dq_ += (config_.k_null * dt) * z_;
+    Eigen::Vector3d Jz = Eigen::Vector3d::Zero();
+    for (Eigen::Index c = 0; c < n; ++c) Jz += J_.col(c) * z_(c);
+    const Eigen::Vector3d w = A_inv * Jz;
+    const double k = config_.k_null * dt;
+    for (Eigen::Index c = 0; c < n; ++c) dq_(c) += k * (z_(c) - J_.col(c).dot(w));  // (I - J^+ J) z
   }
 
   double scale = 1.0;
@@ -154,6 +171,15 @@ IkStatus DifferentialIk::StepWithFeedforward(const Eigen::Vector3d& p_des,
   }
   p_des_prev_ = p_des;
   return IkStatus::kOk;
+}
+
+double DifferentialIk::sigma_min() const noexcept {
+  if (!sigma_min_known_) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(JJt_, Eigen::EigenvaluesOnly);
+    sigma_min_ = std::sqrt(std::max(0.0, eig.eigenvalues()(0)));
+    sigma_min_known_ = true;
+  }
+  return sigma_min_;
 }
 
 }  // namespace refshape::sim

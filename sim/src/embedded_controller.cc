@@ -91,6 +91,8 @@ EmbeddedController::EmbeddedController(const RobotModel& model, const Controller
   g_ = Eigen::VectorXd::Zero(n);
   acc_ = Eigen::VectorXd::Zero(n);
   bias_ = Eigen::VectorXd::Zero(n);
+  q_last_ = Eigen::VectorXd::Zero(n);
+  qd_last_ = Eigen::VectorXd::Zero(n);
   tau_c_ = Eigen::VectorXd::Zero(n);
   tau_ = Eigen::VectorXd::Zero(n);
 }
@@ -133,20 +135,33 @@ ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::Vecto
   if (!computed_torque) model_.Gravity(q, g_);
   if (computed_torque) {
     acc_ = qdd_ref + config_.kp.cwiseProduct(q_ref - q) + config_.kd.cwiseProduct(qd_ref - qd);
-    // tau_c_ = H acc + c + G and bias_ = c + G, in one RNE pass on a chain.
-    model_.InverseDynamicsAndBias(q, qd, acc_, tau_c_, bias_);
-    // Torque-limited: scale H acc by the largest s in [0, 1] that keeps every joint within its
-    // limit, so that the commanded acceleration keeps its direction in joint space (a per-joint
-    // clamp would turn it, i.e. steer the fingertip sideways). A joint whose c + G + tau_extra alone
-    // is beyond its limit sets no bound: the clamp below acts on it.
-    double scale = 1.0;
-    for (int i = 0; i < n; ++i) {
-      const double base = bias_(i) + tau_extra(i), inertial = tau_c_(i) - bias_(i), limit = tau_max_(i);
-      if (std::abs(base + inertial) <= limit || std::abs(base) > limit) continue;
-      scale = std::min(scale, ((inertial > 0.0 ? limit : -limit) - base) / inertial);  // in [0, 1)
+    // tau_c_ = H acc + c + G. Within every limit (the common case) that is the command, and c + G
+    // alone is not needed: bias() evaluates it on demand from the stored state.
+    model_.InverseDynamics(q, qd, acc_, tau_c_);
+    q_last_ = q;
+    qd_last_ = qd;
+    bias_known_ = false;
+    bool within = true;
+    for (int i = 0; i < n; ++i) within = within && std::abs(tau_c_(i) + tau_extra(i)) <= tau_max_(i);
+    if (within) {
+      tau_c_ += tau_extra;
+    } else {
+      // tau_c_ again and bias_ = c + G, in one RNE pass on a chain.
+      model_.InverseDynamicsAndBias(q, qd, acc_, tau_c_, bias_);
+      bias_known_ = true;
+      // Torque-limited: scale H acc by the largest s in [0, 1] that keeps every joint within its
+      // limit, so that the commanded acceleration keeps its direction in joint space (a per-joint
+      // clamp would turn it, i.e. steer the fingertip sideways). A joint whose c + G + tau_extra
+      // alone is beyond its limit sets no bound: the clamp below acts on it.
+      double scale = 1.0;
+      for (int i = 0; i < n; ++i) {
+        const double base = bias_(i) + tau_extra(i), inertial = tau_c_(i) - bias_(i), limit = tau_max_(i);
+        if (std::abs(base + inertial) <= limit || std::abs(base) > limit) continue;
+        scale = std::min(scale, ((inertial > 0.0 ? limit : -limit) - base) / inertial);  // in [0, 1)
+      }
+      acc_scale_ = scale;
+      tau_c_ = bias_ + scale * (tau_c_ - bias_) + tau_extra;
     }
-    acc_scale_ = scale;
-    tau_c_ = bias_ + scale * (tau_c_ - bias_) + tau_extra;
   } else if (mode_ == ControlMode::kPosition) {
     tau_c_ = config_.kp.cwiseProduct(q_ref - q) + config_.kd.cwiseProduct(qd_ref - qd) + g_ +
              tau_extra;
@@ -167,6 +182,14 @@ ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::Vecto
     tau_(i) = t;
   }
   return status_ = ControllerStatus::kOk;
+}
+
+const Eigen::VectorXd& EmbeddedController::bias() const noexcept {
+  if (!bias_known_) {
+    model_.InverseDynamics(q_last_, qd_last_, zeros_, bias_);
+    bias_known_ = true;
+  }
+  return bias_;
 }
 
 }  // namespace refshape::sim

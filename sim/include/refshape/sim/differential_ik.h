@@ -78,7 +78,9 @@ class DifferentialIk {
   // p(q_ref) and e = p_des - p(q_ref) at the START of the last step (q_ref_{k-1}) [m].
   const Eigen::Vector3d& p_ref_prev() const noexcept { return p_ref_prev_; }
   const Eigen::Vector3d& error_prev() const noexcept { return error_prev_; }
-  double sigma_min() const noexcept { return sigma_min_; }  // of J at q_ref_{k-1} [m]
+  // Of J at q_ref_{k-1} [m]. Evaluated here, not per step, when the step did not need it (sigma_min
+  // >= epsilon: no damping, decided by a positive-definiteness test of J J^T - epsilon^2 I).
+  double sigma_min() const noexcept;
   double lambda() const noexcept { return lambda_; }        // damping used [m]
   bool velocity_limited() const noexcept { return velocity_limited_; }
   bool position_limited() const noexcept { return position_limited_; }
@@ -92,11 +94,13 @@ class DifferentialIk {
   Eigen::VectorXd q_home_, lower_, upper_, dq_max_;
   Eigen::VectorXd q_ref_, qd_ref_, dq_, z_;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_;
-  Eigen::Matrix<double, Eigen::Dynamic, 3> J_pinv_;
+  Eigen::Matrix3d JJt_ = Eigen::Matrix3d::Zero();  // J J^T of the last step [m^2]
   Eigen::Vector3d p_des_prev_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_ref_prev_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d error_prev_ = Eigen::Vector3d::Zero();
-  double sigma_min_ = 0.0, lambda_ = 0.0;
+  mutable double sigma_min_ = 0.0;
+  mutable bool sigma_min_known_ = true;  // false: sigma_min() evaluates it from JJt_
+  double lambda_ = 0.0;
   bool velocity_limited_ = false, position_limited_ = false;
 };
 

@@ -115,8 +115,9 @@ class EmbeddedController {
   // G(q) of the last tick whose law used it alone (pd_gravity, and gravity compensation in either
   // law); computed_torque in position mode evaluates c + G together (bias()) and leaves it as it was.
   const Eigen::VectorXd& gravity() const noexcept { return g_; }
-  // computed_torque: c(q, qd) + G(q) of this tick [N m].
-  const Eigen::VectorXd& bias() const noexcept { return bias_; }
+  // computed_torque: c(q, qd) + G(q) of this tick [N m]. Evaluated here (one RNE pass) unless the
+  // tick was torque-limited: the scaling needs it, an unlimited command does not.
+  const Eigen::VectorXd& bias() const noexcept;
   int num_saturated() const noexcept { return num_saturated_; }           // joints at the limit
   // computed_torque: the factor s in [0, 1] on H(q) acc of this tick (1 = not torque-limited).
   double acceleration_scale() const noexcept { return acc_scale_; }
@@ -131,7 +132,10 @@ class EmbeddedController {
   Eigen::VectorXd tau_max_;
   ControlMode mode_ = ControlMode::kPosition;
   ControllerStatus status_ = ControllerStatus::kOk;
-  Eigen::VectorXd zeros_, g_, acc_, bias_, tau_c_, tau_;  // acc_: computed_torque's commanded qdd [rad/s^2]
+  Eigen::VectorXd zeros_, g_, acc_, tau_c_, tau_;  // acc_: computed_torque's commanded qdd [rad/s^2]
+  Eigen::VectorXd q_last_, qd_last_;  // computed_torque's state of this tick, for bias()
+  mutable Eigen::VectorXd bias_;
+  mutable bool bias_known_ = true;
   double acc_scale_ = 1.0;
   int num_saturated_ = 0;
 };
