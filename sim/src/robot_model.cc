@@ -309,14 +309,15 @@ struct RobotModel::Impl {
   // with (R, p) = X_{parent,i}(q_i), h = m c and I_O the inertia about L_i's origin. Fixed-size
   // Eigen algebra on precomputed constants: equal to KDL's RNE to round-off (~1e-15 relative; tested
   // against KDL's tree solver at 1e-12 relative over random states), not bit for bit.
+  // kBoth: tau0 is evaluated (a compile-time choice: the single pass carries no tests for it).
+  template <bool kBoth>
   void FixedChainRne(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
                      const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau1,
-                     Eigen::Ref<Eigen::VectorXd>* tau0) const {
+                     [[maybe_unused]] Eigen::Ref<Eigen::VectorXd>* tau0) const {
     using Eigen::Matrix3d;
     using Eigen::Vector3d;
     using Kind = ChainSegment::Kind;
     const int ns = static_cast<int>(segments.size());
-    const bool both = tau0 != nullptr;
     Vector3d w = Vector3d::Zero(), wd1 = Vector3d::Zero(), wd0 = Vector3d::Zero();
     Vector3d a1 = -g_B_eigen, a0 = -g_B_eigen;
     int j = 0;
@@ -336,7 +337,7 @@ struct RobotModel::Impl {
       const Vector3d w_in = R.transpose() * w;
       a1 = R.transpose() * (a1 + wd1.cross(p) + centripetal);
       wd1 = R.transpose() * wd1;
-      if (both) {
+      if constexpr (kBoth) {
         a0 = R.transpose() * (a0 + wd0.cross(p) + centripetal);
         wd0 = R.transpose() * wd0;
       }
@@ -346,17 +347,17 @@ struct RobotModel::Impl {
         w += w_joint;
         const Vector3d coriolis = w_in.cross(w_joint);
         wd1 += coriolis + s.a * qdd_;
-        if (both) wd0 += coriolis;
+        if constexpr (kBoth) wd0 += coriolis;
       } else if (s.kind == Kind::kPrismatic) {
         const Vector3d coriolis = 2.0 * w.cross(s.a * qd_);
         a1 += coriolis + s.a * qdd_;
-        if (both) a0 += coriolis;
+        if constexpr (kBoth) a0 += coriolis;
       }
       const Vector3d velocity_force = w.cross(w.cross(s.h));
       const Vector3d velocity_moment = w.cross(s.I_O * w);
       rne_f1[static_cast<std::size_t>(i)] = s.m * a1 + wd1.cross(s.h) + velocity_force;
       rne_n1[static_cast<std::size_t>(i)] = s.I_O * wd1 + s.h.cross(a1) + velocity_moment;
-      if (both) {
+      if constexpr (kBoth) {
         rne_f0[static_cast<std::size_t>(i)] = s.m * a0 + wd0.cross(s.h) + velocity_force;
         rne_n0[static_cast<std::size_t>(i)] = s.I_O * wd0 + s.h.cross(a0) + velocity_moment;
       }
@@ -369,7 +370,7 @@ struct RobotModel::Impl {
         const Vector3d f1 = R * rne_f1[u + 1];
         rne_f1[u] += f1;
         rne_n1[u] += R * rne_n1[u + 1] + p.cross(f1);
-        if (both) {
+        if constexpr (kBoth) {
           const Vector3d f0 = R * rne_f0[u + 1];
           rne_f0[u] += f0;
           rne_n0[u] += R * rne_n0[u + 1] + p.cross(f0);
@@ -380,7 +381,7 @@ struct RobotModel::Impl {
       --j;
       const bool revolute = s.kind == Kind::kRevolute;
       tau1[j] = s.a.dot(revolute ? rne_n1[u] : rne_f1[u]);
-      if (both) (*tau0)[j] = s.a.dot(revolute ? rne_n0[u] : rne_f0[u]);
+      if constexpr (kBoth) (*tau0)[j] = s.a.dot(revolute ? rne_n0[u] : rne_f0[u]);
     }
   }
   Eigen::Vector3d g_B_eigen = Eigen::Vector3d::Zero();
@@ -686,7 +687,7 @@ void RobotModel::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
   REFSHAPE_DEMAND(q.size() == num_dofs() && qd.size() == num_dofs() && qdd.size() == num_dofs() &&
                   tau.size() == num_dofs());
   if (m.is_chain) {
-    m.FixedChainRne(q, qd, qdd, tau, nullptr);
+    m.FixedChainRne<false>(q, qd, qdd, tau, nullptr);
     return;
   }
   m.Load(q);
@@ -707,7 +708,7 @@ void RobotModel::InverseDynamicsAndBias(const Eigen::Ref<const Eigen::VectorXd>&
   REFSHAPE_DEMAND(q.size() == num_dofs() && qd.size() == num_dofs() && qdd.size() == num_dofs() &&
                   tau.size() == num_dofs() && bias.size() == num_dofs());
   if (m.is_chain) {
-    m.FixedChainRne(q, qd, qdd, tau, &bias);
+    m.FixedChainRne<true>(q, qd, qdd, tau, &bias);
     return;
   }
   InverseDynamics(q, qd, m.zeros.data, bias);
