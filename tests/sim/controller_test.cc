@@ -198,6 +198,14 @@ TEST_F(ControllerTest, ComputedTorqueIsTheInverseDynamicsOfTheCommandedAccelerat
   EXPECT_LT((ctrl.tau() - expected).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_EQ(ctrl.acceleration_scale(), 1.0);
   EXPECT_EQ(ctrl.num_saturated(), 0);
+  // Within the limits c + G is not needed for the command; bias() evaluates it for this tick's state.
+  Eigen::VectorXd bias(7);
+  model_.InverseDynamics(q_, qd, zero_, bias);
+  EXPECT_EQ(ctrl.bias(), bias);
+  // tau_extra is added to H acc + c + G.
+  const Eigen::VectorXd extra = Vec7(1.0, -2.0, 0.5, 0.0, 0.3, -0.1, 0.05);
+  ASSERT_EQ(ctrl.Compute(q_, qd, q_ref, qd_ref, qdd_ref, extra), ControllerStatus::kOk);
+  EXPECT_LT((ctrl.tau() - expected - extra).cwiseAbs().maxCoeff(), 1e-12);
   // At the reference and at rest with no reference acceleration it holds the arm: tau = G(q).
   ctrl.Compute(q_, zero_, q_, zero_, zero_, zero_);
   EXPECT_LT((ctrl.tau() - model_.Gravity(q_)).cwiseAbs().maxCoeff(), 1e-9);
@@ -296,6 +304,7 @@ TEST_F(ControllerTest, ComputedTorqueLimitScalesTheAccelerationAndKeepsItsDirect
   const Eigen::VectorXd acc = kW * kW * (q_ref - q_);
   model_.InverseDynamics(q_, qd, acc, full);
   EXPECT_LT((ctrl.tau() - bias - s * (full - bias)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(ctrl.bias(), bias);  // the limited tick computed c + G itself (the same pass, bit for bit)
   EXPECT_EQ(ctrl.tau(), ctrl.tau_unclamped());  // nothing left for the clamp
   const Eigen::VectorXd limit = model_.effort_limits();
   EXPECT_NEAR((ctrl.tau().cwiseAbs() - limit).maxCoeff(), 0.0, 1e-9);  // one joint at its limit

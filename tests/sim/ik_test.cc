@@ -205,6 +205,31 @@ TEST(DifferentialIk, DampedAtASingularity) {
   EXPECT_LE(ik.q_ref().norm(), 1e-3 / (2 * c.lambda_max) + 1e-12);
 }
 
+// Damping applies exactly when sigma_min(J) < epsilon: the step tests J J^T - epsilon^2 I for
+// positive definiteness instead of computing eigenvalues, and sigma_min() evaluates them on demand.
+// Around one posture, epsilon just above and just below J's smallest singular value (from an SVD).
+TEST(DifferentialIk, DampingStartsExactlyBelowEpsilonAndSigmaMinIsTheSmallestSingularValue) {
+  const RobotModel model(MakeLwrLikeArm());
+  DifferentialIkConfig c = LwrIkConfig();
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> J = model.PointJacobian(c.q_home, c.link_index, c.p_LP);
+  const double sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues().minCoeff();
+  ASSERT_GT(sigma, 0.05);
+  for (double factor : {1.0 + 1e-6, 1.0 - 1e-6, 0.5, 2.0}) {
+    c.epsilon = factor * sigma;
+    DifferentialIk ik(model, c);
+    const Eigen::Vector3d p0 = model.PointPosition(c.q_home, c.link_index, c.p_LP);
+    ASSERT_EQ(ik.Step(p0 + Eigen::Vector3d(1e-4, -2e-4, 1e-4)), IkStatus::kOk);
+    EXPECT_NEAR(ik.sigma_min(), sigma, 1e-12) << factor;  // of J at the step's start (q_home)
+    if (factor > 1.0) {
+      const double r = sigma / c.epsilon;
+      EXPECT_NEAR(ik.lambda(), c.lambda_max * std::sqrt(1.0 - r * r), 1e-9) << factor;
+      EXPECT_GT(ik.lambda(), 0.0) << factor;
+    } else {
+      EXPECT_EQ(ik.lambda(), 0.0) << factor;
+    }
+  }
+}
+
 TEST(DifferentialIk, NonFiniteInputLeavesTheReference) {
   const RobotModel model(MakeSpatialArm3());
   DifferentialIkConfig c;

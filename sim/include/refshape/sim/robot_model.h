@@ -1,5 +1,7 @@
 // RobotModel: the embedded controller's OWN model of the robot (kinematics, gravity, joint-space
-// inertia), built from a RobotDescription with Orocos KDL tree solvers. It never reads the physics
+// inertia), built from a RobotDescription with Orocos KDL tree solvers; on a chain (the arm with its
+// rigid hand lumped) the per-tick FK, Jacobian and Newton-Euler are the model's own fixed-size passes,
+// tested equal to KDL's tree solvers to 1e-12 relative (tests/sim/robot_model_test.cc). It never reads the physics
 // engine: the plant and this model agree only because both are built from the same description, and
 // a scenario can make them disagree on purpose (ModelMismatch below).
 //
