@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "gl_module.h"
 
@@ -30,34 +31,67 @@ void main() {
 }
 )";
 
-constexpr char kLitFragment[] = R"(#version 330 core
+// Compiled twice: with CHECKER 1 for the floor, 0 for everything else. llvmpipe runs both sides of
+// a branch on a uniform under an execution mask, so a uniform switch made every mesh fragment pay
+// for the floor's checker pattern.
+constexpr char kLitFragment[] = R"(
 in vec3 v_pos_W;
 in vec3 v_normal_W;
 uniform vec4 u_color;
 uniform vec3 u_eye_W;
-uniform int u_checker;
 uniform vec3 u_light_dir[2];
 uniform vec3 u_light_color[2];
 uniform float u_ambient;
 out vec4 frag;
+// x^32 by five squarings: pow() is exp2(32 log2 x) in llvmpipe, two polynomial approximations per
+// light and fragment.
+float Pow32(float x) {
+  x *= x;
+  x *= x;
+  x *= x;
+  x *= x;
+  return x * x;
+}
 void main() {
   vec3 n = normalize(v_normal_W);
   vec3 v = normalize(u_eye_W - v_pos_W);
   if (dot(n, v) < 0.0) n = -n;  // two-sided: open meshes and inverted windings still shade
   vec3 albedo = u_color.rgb;
-  if (u_checker == 1) {
-    float c = mod(floor(v_pos_W.x * 4.0) + floor(v_pos_W.y * 4.0), 2.0);
-    albedo *= mix(0.82, 1.0, c);
-  }
+#if CHECKER
+  float c = mod(floor(v_pos_W.x * 4.0) + floor(v_pos_W.y * 4.0), 2.0);
+  albedo *= mix(0.82, 1.0, c);
+#endif
   vec3 col = albedo * u_ambient;
   for (int i = 0; i < 2; ++i) {
     vec3 l = u_light_dir[i];
     float d = max(dot(n, l), 0.0);
     vec3 h = normalize(l + v);
-    float s = d > 0.0 ? pow(max(dot(n, h), 0.0), 32.0) : 0.0;
+    float s = d > 0.0 ? Pow32(max(dot(n, h), 0.0)) : 0.0;
     col += u_light_color[i] * (albedo * d + 0.25 * s);
   }
   frag = vec4(min(col, vec3(1.0)), u_color.a);
+}
+)";
+
+// The MSAA resolve: one full-screen triangle (from gl_VertexID, no vertex buffer) averaging the
+// samples of each pixel. It replaces glBlitFramebuffer, which llvmpipe runs through Gallium's
+// generic blitter (every piece of pipeline state saved and restored, a generic resolve shader) at
+// several times the cost; the pixels are the same (render tests compare both).
+constexpr char kResolveVertex[] = R"(#version 330 core
+void main() {
+  vec2 p = vec2(float((gl_VertexID & 1) * 4 - 1), float((gl_VertexID & 2) * 2 - 1));
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+
+constexpr char kResolveFragment[] = R"(
+uniform sampler2DMS u_samples;
+out vec4 frag;
+void main() {
+  ivec2 p = ivec2(gl_FragCoord.xy);
+  vec4 sum = vec4(0.0);
+  for (int i = 0; i < SAMPLES; ++i) sum += texelFetch(u_samples, p, i);
+  frag = sum * (1.0 / float(SAMPLES));
 }
 )";
 
@@ -159,6 +193,29 @@ void UploadPath(GpuPath* g, const std::vector<Eigen::Vector3d>& points) {
   g->points = static_cast<GLsizei>(points.size());
 }
 
+// The lit program and its uniform locations (one per CHECKER variant of kLitFragment).
+struct LitProgram {
+  GLuint id = 0;
+  GLint u_model = -1, u_normal = -1, u_view_proj = -1, u_color = -1, u_eye = -1, u_light_dir = -1,
+        u_light_color = -1, u_ambient = -1;
+};
+
+LitProgram LinkLit(bool checker) {
+  const std::string fragment =
+      std::string("#version 330 core\n#define CHECKER ") + (checker ? "1" : "0") + kLitFragment;
+  LitProgram p;
+  p.id = Link(kLitVertex, fragment.c_str());
+  p.u_model = glGetUniformLocation(p.id, "u_model");
+  p.u_normal = glGetUniformLocation(p.id, "u_normal");
+  p.u_view_proj = glGetUniformLocation(p.id, "u_view_proj");
+  p.u_color = glGetUniformLocation(p.id, "u_color");
+  p.u_eye = glGetUniformLocation(p.id, "u_eye_W");
+  p.u_light_dir = glGetUniformLocation(p.id, "u_light_dir");
+  p.u_light_color = glGetUniformLocation(p.id, "u_light_color");
+  p.u_ambient = glGetUniformLocation(p.id, "u_ambient");
+  return p;
+}
+
 Eigen::Vector4f ToColor(const Rgb& c) {
   return {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f};
 }
@@ -185,11 +242,12 @@ class GlBackend final : public FrameBackend {
   std::unique_ptr<GlContext> context_;
   int width_ = 0, height_ = 0;
   RenderStyle style_;
-  GLuint lit_ = 0, flat_ = 0;
-  // Uniform locations.
-  GLint u_model_ = -1, u_normal_ = -1, u_view_proj_ = -1, u_color_ = -1, u_eye_ = -1, u_checker_ = -1,
-        u_light_dir_ = -1, u_light_color_ = -1, u_ambient_ = -1, u_mvp_ = -1, u_flat_color_ = -1;
-  GLuint fbo_ms_ = 0, rb_color_ms_ = 0, rb_depth_ = 0, fbo_resolve_ = 0, rb_color_ = 0;
+  LitProgram lit_, lit_floor_;  // meshes; the checkered floor
+  GLuint flat_ = 0, resolve_ = 0;
+  GLint u_mvp_ = -1, u_flat_color_ = -1;
+  // fbo_ms_ draws into the multisampled texture tex_ms_ (read by the resolve shader) and rb_depth_;
+  // fbo_resolve_ holds the single-sampled colour that is read back.
+  GLuint fbo_ms_ = 0, tex_ms_ = 0, rb_depth_ = 0, fbo_resolve_ = 0, rb_color_ = 0, empty_vao_ = 0;
   int samples_ = 0;
   std::vector<GpuMesh> meshes_;
   std::vector<DrawItem> opaque_, translucent_;
@@ -217,14 +275,23 @@ void GlBackend::CreateFramebuffers(int requested_samples) {
   if (samples_ > 0) {
     glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width_, height_);
     glGenFramebuffers(1, &fbo_ms_);
-    glGenRenderbuffers(1, &rb_color_ms_);
-    glBindRenderbuffer(GL_RENDERBUFFER, rb_color_ms_);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width_, height_);
+    glGenTextures(1, &tex_ms_);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ms_);
+    // Fixed sample locations: the same pattern a multisampled renderbuffer gets on llvmpipe.
+    glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples_, GL_RGBA8, width_, height_, GL_TRUE);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_ms_);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_color_ms_);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, tex_ms_, 0);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth_);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("render: the multisampled framebuffer is incomplete");
+    const std::string fragment =
+        "#version 330 core\n#define SAMPLES " + std::to_string(samples_) + kResolveFragment;
+    resolve_ = Link(kResolveVertex, fragment.c_str());
+    glUseProgram(resolve_);
+    glUniform1i(glGetUniformLocation(resolve_, "u_samples"), 0);  // texture unit 0
+    glUseProgram(0);
+    glGenVertexArrays(1, &empty_vao_);  // core profile: a draw needs a vertex array bound
   } else {
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width_, height_);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth_);
@@ -248,17 +315,9 @@ GlBackend::GlBackend(std::unique_ptr<GlContext> context, const SceneGeometry& ge
   if (!context_) throw std::runtime_error("render: no GL context given");
   context_->MakeCurrent();
 
-  lit_ = Link(kLitVertex, kLitFragment);
+  lit_ = LinkLit(false);
+  lit_floor_ = LinkLit(true);
   flat_ = Link(kFlatVertex, kFlatFragment);
-  u_model_ = glGetUniformLocation(lit_, "u_model");
-  u_normal_ = glGetUniformLocation(lit_, "u_normal");
-  u_view_proj_ = glGetUniformLocation(lit_, "u_view_proj");
-  u_color_ = glGetUniformLocation(lit_, "u_color");
-  u_eye_ = glGetUniformLocation(lit_, "u_eye_W");
-  u_checker_ = glGetUniformLocation(lit_, "u_checker");
-  u_light_dir_ = glGetUniformLocation(lit_, "u_light_dir");
-  u_light_color_ = glGetUniformLocation(lit_, "u_light_color");
-  u_ambient_ = glGetUniformLocation(lit_, "u_ambient");
   u_mvp_ = glGetUniformLocation(flat_, "u_mvp");
   u_flat_color_ = glGetUniformLocation(flat_, "u_color");
 
@@ -292,9 +351,13 @@ GlBackend::~GlBackend() {
   }
   glDeleteFramebuffers(1, &fbo_resolve_);
   if (fbo_ms_) glDeleteFramebuffers(1, &fbo_ms_);
-  const GLuint rbs[3] = {rb_color_, rb_depth_, rb_color_ms_};
-  glDeleteRenderbuffers(3, rbs);
-  glDeleteProgram(lit_);
+  if (tex_ms_) glDeleteTextures(1, &tex_ms_);
+  if (empty_vao_) glDeleteVertexArrays(1, &empty_vao_);
+  const GLuint rbs[2] = {rb_color_, rb_depth_};
+  glDeleteRenderbuffers(2, rbs);
+  glDeleteProgram(lit_.id);
+  glDeleteProgram(lit_floor_.id);
+  if (resolve_) glDeleteProgram(resolve_);
   glDeleteProgram(flat_);
 }
 
@@ -331,21 +394,24 @@ void GlBackend::Render(const std::vector<Eigen::Isometry3d>& X_WB, const FrameCa
   const GLfloat light_color[6] = {0.75f, 0.75f, 0.72f, 0.30f, 0.30f, 0.33f};
   const Eigen::Vector3f eye = camera.eye.cast<float>();
 
-  glUseProgram(lit_);
-  glUniformMatrix4fv(u_view_proj_, 1, GL_FALSE, VP_f.data());
-  glUniform3fv(u_eye_, 1, eye.data());
-  glUniform3fv(u_light_dir_, 2, light_dir);
-  glUniform3fv(u_light_color_, 2, light_color);
-  glUniform1f(u_ambient_, 0.30f);
+  auto use_lit = [&](const LitProgram& p) {
+    glUseProgram(p.id);
+    glUniformMatrix4fv(p.u_view_proj, 1, GL_FALSE, VP_f.data());
+    glUniform3fv(p.u_eye, 1, eye.data());
+    glUniform3fv(p.u_light_dir, 2, light_dir);
+    glUniform3fv(p.u_light_color, 2, light_color);
+    glUniform1f(p.u_ambient, 0.30f);
+  };
+  use_lit(lit_);
 
   auto draw_items = [&](const std::vector<DrawItem>& items) {
     for (const DrawItem& item : items) {
       const Eigen::Isometry3d& X = X_WB[static_cast<std::size_t>(item.body)];
       const Eigen::Matrix4f M = (X.matrix() * item.A_BV).cast<float>();
       const Eigen::Matrix3f N = (X.linear() * item.N_BV).cast<float>();
-      glUniformMatrix4fv(u_model_, 1, GL_FALSE, M.data());
-      glUniformMatrix3fv(u_normal_, 1, GL_FALSE, N.data());
-      glUniform4fv(u_color_, 1, item.rgba.data());
+      glUniformMatrix4fv(lit_.u_model, 1, GL_FALSE, M.data());
+      glUniformMatrix3fv(lit_.u_normal, 1, GL_FALSE, N.data());
+      glUniform4fv(lit_.u_color, 1, item.rgba.data());
       if (item.closed) glEnable(GL_CULL_FACE);
       else glDisable(GL_CULL_FACE);
       const GpuMesh& m = meshes_[static_cast<std::size_t>(item.mesh)];
@@ -354,20 +420,19 @@ void GlBackend::Render(const std::vector<Eigen::Isometry3d>& X_WB, const FrameCa
     }
   };
 
-  glUniform1i(u_checker_, 0);
   draw_items(opaque_);
   glDisable(GL_CULL_FACE);
   if (style_.floor) {
     const Eigen::Matrix4f I = Eigen::Matrix4f::Identity();
     const Eigen::Matrix3f I3 = Eigen::Matrix3f::Identity();
     const GLfloat floor_color[4] = {0.62f, 0.60f, 0.55f, 1.0f};
-    glUniformMatrix4fv(u_model_, 1, GL_FALSE, I.data());
-    glUniformMatrix3fv(u_normal_, 1, GL_FALSE, I3.data());
-    glUniform4fv(u_color_, 1, floor_color);
-    glUniform1i(u_checker_, 1);
+    use_lit(lit_floor_);
+    glUniformMatrix4fv(lit_floor_.u_model, 1, GL_FALSE, I.data());
+    glUniformMatrix3fv(lit_floor_.u_normal, 1, GL_FALSE, I3.data());
+    glUniform4fv(lit_floor_.u_color, 1, floor_color);
     glBindVertexArray(floor_.vao);
     glDrawArrays(GL_TRIANGLES, 0, floor_.vertices);
-    glUniform1i(u_checker_, 0);
+    use_lit(lit_);  // the translucent visuals
   }
   if (!translucent_.empty()) {
     glEnable(GL_BLEND);
@@ -417,7 +482,16 @@ void GlBackend::Render(const std::vector<Eigen::Isometry3d>& X_WB, const FrameCa
   glBindVertexArray(0);
   glDisable(GL_CULL_FACE);
 
-  if (samples_ > 0) {
+  if (samples_ > 0 && style_.shader_resolve) {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_resolve_);
+    glUseProgram(resolve_);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ms_);
+    glBindVertexArray(empty_vao_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
+  } else if (samples_ > 0) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms_);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_resolve_);
     glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
