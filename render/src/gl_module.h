@@ -26,7 +26,7 @@
 namespace refshape::render::internal {
 
 // Bump when anything in this header changes shape.
-inline constexpr int kGlModuleAbi = 3;
+inline constexpr int kGlModuleAbi = 2;
 
 // The module's file name and its entry point (extern "C", the only exported symbol).
 inline constexpr char kGlModuleFile[] = "librefshape_render_gl.so";

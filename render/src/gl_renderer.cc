@@ -73,28 +73,6 @@ void main() {
 }
 )";
 
-// The MSAA resolve: one full-screen triangle (from gl_VertexID, no vertex buffer) averaging the
-// samples of each pixel. It replaces glBlitFramebuffer, which llvmpipe runs through Gallium's
-// generic blitter (every piece of pipeline state saved and restored, a generic resolve shader) at
-// several times the cost; the pixels are the same (render tests compare both).
-constexpr char kResolveVertex[] = R"(#version 330 core
-void main() {
-  vec2 p = vec2(float((gl_VertexID & 1) * 4 - 1), float((gl_VertexID & 2) * 2 - 1));
-  gl_Position = vec4(p, 0.0, 1.0);
-}
-)";
-
-constexpr char kResolveFragment[] = R"(
-uniform sampler2DMS u_samples;
-out vec4 frag;
-void main() {
-  ivec2 p = ivec2(gl_FragCoord.xy);
-  vec4 sum = vec4(0.0);
-  for (int i = 0; i < SAMPLES; ++i) sum += texelFetch(u_samples, p, i);
-  frag = sum * (1.0 / float(SAMPLES));
-}
-)";
-
 constexpr char kFlatVertex[] = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 uniform mat4 u_mvp;
@@ -243,11 +221,9 @@ class GlBackend final : public FrameBackend {
   int width_ = 0, height_ = 0;
   RenderStyle style_;
   LitProgram lit_, lit_floor_;  // meshes; the checkered floor
-  GLuint flat_ = 0, resolve_ = 0;
+  GLuint flat_ = 0;
   GLint u_mvp_ = -1, u_flat_color_ = -1;
-  // fbo_ms_ draws into the multisampled texture tex_ms_ (read by the resolve shader) and rb_depth_;
-  // fbo_resolve_ holds the single-sampled colour that is read back.
-  GLuint fbo_ms_ = 0, tex_ms_ = 0, rb_depth_ = 0, fbo_resolve_ = 0, rb_color_ = 0, empty_vao_ = 0;
+  GLuint fbo_ms_ = 0, rb_color_ms_ = 0, rb_depth_ = 0, fbo_resolve_ = 0, rb_color_ = 0;
   int samples_ = 0;
   std::vector<GpuMesh> meshes_;
   std::vector<DrawItem> opaque_, translucent_;
@@ -275,23 +251,14 @@ void GlBackend::CreateFramebuffers(int requested_samples) {
   if (samples_ > 0) {
     glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width_, height_);
     glGenFramebuffers(1, &fbo_ms_);
-    glGenTextures(1, &tex_ms_);
-    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ms_);
-    // Fixed sample locations: the same pattern a multisampled renderbuffer gets on llvmpipe.
-    glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples_, GL_RGBA8, width_, height_, GL_TRUE);
-    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
+    glGenRenderbuffers(1, &rb_color_ms_);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_color_ms_);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width_, height_);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_ms_);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, tex_ms_, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_color_ms_);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth_);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("render: the multisampled framebuffer is incomplete");
-    const std::string fragment =
-        "#version 330 core\n#define SAMPLES " + std::to_string(samples_) + kResolveFragment;
-    resolve_ = Link(kResolveVertex, fragment.c_str());
-    glUseProgram(resolve_);
-    glUniform1i(glGetUniformLocation(resolve_, "u_samples"), 0);  // texture unit 0
-    glUseProgram(0);
-    glGenVertexArrays(1, &empty_vao_);  // core profile: a draw needs a vertex array bound
   } else {
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width_, height_);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth_);
@@ -351,13 +318,10 @@ GlBackend::~GlBackend() {
   }
   glDeleteFramebuffers(1, &fbo_resolve_);
   if (fbo_ms_) glDeleteFramebuffers(1, &fbo_ms_);
-  if (tex_ms_) glDeleteTextures(1, &tex_ms_);
-  if (empty_vao_) glDeleteVertexArrays(1, &empty_vao_);
-  const GLuint rbs[2] = {rb_color_, rb_depth_};
-  glDeleteRenderbuffers(2, rbs);
+  const GLuint rbs[3] = {rb_color_, rb_depth_, rb_color_ms_};
+  glDeleteRenderbuffers(3, rbs);
   glDeleteProgram(lit_.id);
   glDeleteProgram(lit_floor_.id);
-  if (resolve_) glDeleteProgram(resolve_);
   glDeleteProgram(flat_);
 }
 
@@ -482,16 +446,7 @@ void GlBackend::Render(const std::vector<Eigen::Isometry3d>& X_WB, const FrameCa
   glBindVertexArray(0);
   glDisable(GL_CULL_FACE);
 
-  if (samples_ > 0 && style_.shader_resolve) {
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo_resolve_);
-    glUseProgram(resolve_);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ms_);
-    glBindVertexArray(empty_vao_);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glBindVertexArray(0);
-    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
-  } else if (samples_ > 0) {
+  if (samples_ > 0) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms_);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_resolve_);
     glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -193,41 +192,6 @@ TEST_F(RendererTest, PathsAreDrawnInTheirColours) {
   EXPECT_GT(orange.count, 30);
   // The shaped path (z = 0.7) is drawn above the nominal one (z = 0.2) in the image.
   EXPECT_LT(orange.centroid.y(), blue.centroid.y() - 20);
-}
-
-// The MSAA resolve by refshape's shader gives the pixels glBlitFramebuffer gives, and it is a
-// resolve: the silhouette's edge pixels are blends, unlike a single-sampled frame's.
-TEST(RendererResolve, TheShaderResolveEqualsTheBlitAndAntialiases) {
-  const Camera cam = TestCamera();
-  std::vector<Eigen::Vector3d> path;
-  for (int i = 0; i <= 40; ++i) path.emplace_back(0.0, -0.3 + 0.015 * i, 0.3 + 0.005 * i);
-  FrameOverlay o;
-  o.show_force = true;
-  o.p_WS = {0.1, 0.0, 0.45};
-  o.F_W = {0.0, 2.0, 1.0};
-  o.nominal_points = 41;
-  o.shaped_points = 20;
-  auto render = [&](int msaa, bool shader_resolve) {
-    RenderStyle style;
-    style.msaa_samples = msaa;
-    style.shader_resolve = shader_resolve;
-    Renderer r(CreateOffscreenContext(), OneSphere(0.04), kW, kH, style);
-    r.SetPaths(path, path);
-    Image img;
-    r.Render({At({0.1, 0.0, 0.45})}, cam, o, &img);  // sphere, floor (checkered), arrow, paths
-    return img;
-  };
-  const Image shader = render(4, true), blit = render(4, false), single = render(0, true);
-  ASSERT_EQ(shader.rgba.size(), blit.rgba.size());
-  EXPECT_EQ(shader.rgba, blit.rgba);
-  // Antialiased: fragments are shaded once per pixel, so the resolved frame differs from the
-  // single-sampled one only where a pixel is partly covered: along edges (the sphere's outline, the
-  // arrow, the paths, the checker's lines), a small share of the image.
-  int differ = 0;
-  for (std::size_t i = 0; i < shader.rgba.size(); i += 4)
-    differ += std::memcmp(&shader.rgba[i], &single.rgba[i], 3) != 0;
-  EXPECT_GT(differ, 100);
-  EXPECT_LT(differ, kW * kH / 8);
 }
 
 // The floor keeps its checker (two shades 0.82 : 1 of one albedo, 0.25 m squares) now that it has a

@@ -49,9 +49,6 @@ inline constexpr Rgb kShapedPathColor = {255, 150, 0};
 
 struct RenderStyle {
   int msaa_samples = 4;       // 0 or 1 = no multisampling
-  // Resolve the samples with refshape's own shader (false: glBlitFramebuffer, llvmpipe's generic
-  // blitter; the same pixels at several times the cost, kept for tests and bench_render).
-  bool shader_resolve = true;
   // Closed mesh files with more triangles are simplified to about this many for drawing (0 = never).
   int max_mesh_triangles = 200;
   double force_scale = 0.02;  // arrow length per newton [m/N] (2 cm per N)
