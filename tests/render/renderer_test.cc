@@ -194,6 +194,30 @@ TEST_F(RendererTest, PathsAreDrawnInTheirColours) {
   EXPECT_LT(orange.centroid.y(), blue.centroid.y() - 20);
 }
 
+// The floor keeps its checker (two shades 0.82 : 1 of one albedo, 0.25 m squares) now that it has a
+// program of its own: straight down at z = 0 the squares' shades alternate.
+TEST(RendererFloor, TheFloorIsCheckered) {
+  run_folder::Scene empty;
+  empty.strategy = "none";
+  empty.sensor_body = -1;
+  Renderer r(CreateOffscreenContext(), empty, kW, kH, RenderStyle{});
+  Camera top;
+  top.eye = {0.125, 0.125, 2.0};  // above a square's centre
+  top.target = {0.125, 0.125, 0.0};
+  top.up = {1.0, 0.0, 0.0};
+  top.fov_y = 30.0 * 3.14159265358979323846 / 180.0;
+  Image img;
+  r.Render({}, top, FrameOverlay{}, &img);
+  // Pixels at the centres of the square under the eye and of its neighbour along world +y.
+  const PixelProjection a = ProjectToPixel(top, kW, kH, {0.125, 0.125, 0.0});
+  const PixelProjection b = ProjectToPixel(top, kW, kH, {0.125, 0.375, 0.0});
+  ASSERT_TRUE(a.visible && b.visible);
+  const std::uint8_t* pa = img.Pixel(static_cast<int>(a.uv.x()), static_cast<int>(a.uv.y()));
+  const std::uint8_t* pb = img.Pixel(static_cast<int>(b.uv.x()), static_cast<int>(b.uv.y()));
+  const double ratio = static_cast<double>(std::min(pa[0], pb[0])) / std::max(pa[0], pb[0]);
+  EXPECT_NEAR(ratio, 0.82, 0.03) << int(pa[0]) << " " << int(pb[0]);
+}
+
 // Visual meshes go through the same pre-check as collision meshes (io/mesh_file.h): a hostile
 // file in a run folder's scene is one InputError naming it, never an importer crash.
 TEST(RendererMeshes, AHostileVisualMeshIsAnInputErrorNamingIt) {
