@@ -1122,9 +1122,13 @@ TEST(PlantLumping, ContactLinksPressTheForearmAndRideCompliantFingersAsSeparateL
       EXPECT_LE(worst_pose, 1e-9);
       EXPECT_LE(worst_force, 1e-5);
     } else {
-      EXPECT_LE(reference_pose, 1e-5);  // the reference's own spread (see above)
-      EXPECT_LE(worst_pose, std::max(1e-9, 1.5 * reference_pose));
-      EXPECT_LE(worst_force, std::max(1e-5, 1.5 * reference_force));
+      // With compliant fingers the motion amplifies rounding (the reference's own spread, per-link
+      // against separate links, is ~1e-6 m and ~4e-4 N here, and it moves with the build: a unity
+      // build gave 5.9e-4 N against 3.7e-4 N for the same code). So the bounds are absolute, at the
+      // size of that spread: 10 um of position and 1 % of the peak force, i.e. the same motion.
+      EXPECT_LE(reference_pose, 1e-5);
+      EXPECT_LE(worst_pose, 1e-5);
+      EXPECT_LE(worst_force, std::max(1e-5, 0.01 * peak));
     }
     std::cout << "[ measured ] forearm, compliant fingers " << compliant
               << ": contact links vs separate sensor links: worst link position difference " << worst_pose
