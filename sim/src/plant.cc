@@ -51,11 +51,17 @@ btTransform ToBt(const Eigen::Isometry3d& X) {
   return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(X.translation()));
 }
 
+// Bullet's basis as it is (it is a rotation to rounding: Bullet makes it from a unit quaternion).
+// Read several times a tick (the sensed fingertip, the pose record): a copy, not the round trip
+// through a quaternion it once was (matrix -> quaternion -> normalise -> matrix, ~170 instructions,
+// and a second rounding of the same rotation).
 Eigen::Isometry3d ToEigen(const btTransform& T) {
-  const btQuaternion q = T.getRotation();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  Eigen::Isometry3d X;
+  const btMatrix3x3& R = T.getBasis();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X.matrix()(r, c) = R[r][c];
   X.translation() = ToEigen(T.getOrigin());
+  X.matrix().row(3) << 0.0, 0.0, 0.0, 1.0;
   return X;
 }
 
@@ -384,6 +390,9 @@ struct Plant::Impl {
   std::vector<int> dof_joint;   // built joint index per dof
   std::vector<Servo> servos;    // joints held by the plant's own position loop (not dofs)
   std::vector<Eigen::Isometry3d> X_LC, X_CL;  // per built link: principal COM frame in L, inverse
+  // Per description link: its frame in its host's COM frame, X_CL[host] X_HL, a constant (LinkPose
+  // is then one product a call: it is read several times a tick, by the sensing and the pose record).
+  std::vector<Eigen::Isometry3d> X_CH;
 
   // Declaration order = reverse destruction order: the world goes first (see ~Impl).
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
@@ -506,6 +515,8 @@ struct Plant::Impl {
     CheckTreeOrder(built);
     CollectMimics();
     const std::vector<Eigen::Vector3d> I_diag = ComputePrincipalFrames();
+    X_CH.resize(X_HL.size());
+    for (std::size_t l = 0; l < X_HL.size(); ++l) X_CH[l] = X_CL[host[l]] * X_HL[l];
     MakeWorld();
     MakeMultiBody(X_WB, I_diag);
     CollectServos();
@@ -1075,8 +1086,7 @@ const Eigen::VectorXd& Plant::qd() const { return impl_->qd; }
 Eigen::Isometry3d Plant::LinkPose(int link_index) const {
   if (link_index < 0 || link_index >= num_links()) return Eigen::Isometry3d::Identity();
   const Impl& m = *impl_;
-  const int b = m.host[link_index];
-  return m.COMPose(b) * m.X_CL[b] * m.X_HL[link_index];
+  return m.COMPose(m.host[link_index]) * m.X_CH[link_index];
 }
 
 const ContactReading& Plant::LinkContact(int link_index) const {
