@@ -22,6 +22,7 @@
 #include "refshape/io/decimal_print.h"
 #include "refshape/io/demand.h"
 #include "refshape/io/input_error.h"
+#include "refshape/io/number_text.h"
 #include "refshape/io/stop_signal.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/schema.h"
@@ -191,17 +192,15 @@ void PutYamlString(std::string& out, std::string_view s) {
   out += '"';
 }
 
-// A number as yaml-cpp wrote one: max_digits10 (17) significant digits in the shortest of fixed and
-// exponent notation, i.e. printf's "%.17g", so it reads back bit for bit; .inf/.nan as YAML's.
+// A number as yaml-cpp wrote one: io::NumberText's 17 significant digits (the same stream
+// formatting yaml-cpp uses), so it reads back bit for bit; .inf/.nan as YAML spells them.
 void PutYamlNumber(std::string& out, double v) {
   if (std::isnan(v)) {
     out += ".nan";
   } else if (std::isinf(v)) {
     out += v > 0 ? ".inf" : "-.inf";
   } else {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    out += buf;
+    out += io::NumberText(v);
   }
 }
 
