@@ -88,7 +88,7 @@ class RunCommand final : public Command {
                  "refshape run: %s, %s: peak force %s N (peak_force_true_sensors), displacement %s m "
                  "(disp_3d_from_detect), "
                  "recontacts %d, %.2f s simulated in %.2f s (%.1fx real time) -> %s\n",
-                 std::string(sim::StrategyTypeName(scenario.strategy.type)).c_str(), r.status.c_str(), Num(m.true_sensors.norm, "%.3f").c_str(),
+                 std::string(scenario.strategy.name()).c_str(), r.status.c_str(), Num(m.true_sensors.norm, "%.3f").c_str(),
                  Num(m.disp_3d_from_detect, "%.4f").c_str(), m.recontacts, r.simulated_time,
                  r.wall_time, r.wall_time > 0 ? r.simulated_time / r.wall_time : 0.0, out.c_str());
     if (video_) {

@@ -12,9 +12,11 @@ add_library(refshape_sim
   src/obstacle_motion.cc
   src/robot_model.cc
   src/embedded_controller.cc
+  src/controller_registry.cc
   src/differential_ik.cc
   src/trajectory.cc
   src/tick_strategy.cc
+  src/strategy_registry.cc
   src/tick_loop.cc
   src/simulation.cc)
 add_library(refshape::sim ALIAS refshape_sim)

@@ -95,6 +95,10 @@ refshape_add_test(sim_model_alloc_tests
 refshape_add_test(sim_validation_tests
   SOURCES sim/simulation_test.cc sim/lump_test.cc sim/strategies_sim_test.cc
   LIBS refshape::sim)
+# A strategy registered at run time by the test itself: its own program (it adds a name).
+refshape_add_test(sim_registry_tests
+  SOURCES sim/strategy_registry_test.cc
+  LIBS refshape::sim)
 
 # The sweep engine, against a fake `refshape run` (tests/experiments/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.

@@ -3,29 +3,37 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <type_traits>
 
+#include "refshape/shaper/admittance_strategy.h"
+#include "refshape/shaper/impedance_strategy.h"
+#include "refshape/shaper/none_strategy.h"
 #include "refshape/shaper/reference_strategy.h"
+#include "refshape/shaper/retract_strategy.h"
+#include "refshape/shaper/shaper_strategy.h"
+#include "refshape/shaper/stop_strategy.h"
 
 namespace {
 
 using refshape::shaper::MakeReferenceStrategy;
 using refshape::shaper::ReferenceStrategy;
-using refshape::shaper::StrategyParams;
-using refshape::shaper::StrategyType;
 using refshape::shaper::Vec3;
+namespace shaper = refshape::shaper;
 
-// retract_duration: T_r [s]; the default 0.2 s freezes after 200 steps, so the "moving" case uses a
-// T_r longer than any run to time the quintic itself.
-std::unique_ptr<ReferenceStrategy> Make(StrategyType type, double retract_duration) {
-  StrategyParams p;
-  p.type = type;
-  p.retract.duration = retract_duration;
-  return MakeReferenceStrategy(p);
+// The strategy of descriptor Kind with its defaults; retract_duration: T_r [s] (retract only); the
+// default 0.2 s freezes after 200 steps, so the "moving" case uses a T_r longer than any run to time
+// the quintic itself.
+template <class Kind>
+std::unique_ptr<ReferenceStrategy> Make(double retract_duration) {
+  typename Kind::Params p{};
+  if constexpr (std::is_same_v<Kind, shaper::RetractKind>) p.duration = retract_duration;
+  return MakeReferenceStrategy<Kind>(0.5, p);
 }
 
-void BM_StrategyStep(benchmark::State& state, StrategyType type, bool in_contact,
-                     double retract_duration = 0.2) {
-  std::unique_ptr<ReferenceStrategy> strategy = Make(type, retract_duration);
+using Maker = std::unique_ptr<ReferenceStrategy> (*)(double retract_duration);
+
+void BM_StrategyStep(benchmark::State& state, Maker make, bool in_contact, double retract_duration = 0.2) {
+  std::unique_ptr<ReferenceStrategy> strategy = make(retract_duration);
   Vec3 sn(-0.852, 0.094, 0.501);
   Vec3 force = in_contact ? Vec3(0.3, 2.0, -0.7) : Vec3(0.1, -0.2, 0.05);  // fth = 0.5 N
   strategy->Step(0.0, sn, force);  // detect now (in contact) or never
@@ -40,9 +48,9 @@ void BM_StrategyStep(benchmark::State& state, StrategyType type, bool in_contact
   state.SetItemsProcessed(state.iterations());
 }
 
-#define REFSHAPE_STRATEGY_BENCH(kind)                                            \
-  BENCHMARK_CAPTURE(BM_StrategyStep, kind##_free, StrategyType::k##kind, false); \
-  BENCHMARK_CAPTURE(BM_StrategyStep, kind##_contact, StrategyType::k##kind, true)
+#define REFSHAPE_STRATEGY_BENCH(kind)                                                          \
+  BENCHMARK_CAPTURE(BM_StrategyStep, kind##_free, &Make<shaper::kind##Kind>, false); \
+  BENCHMARK_CAPTURE(BM_StrategyStep, kind##_contact, &Make<shaper::kind##Kind>, true)
 
 REFSHAPE_STRATEGY_BENCH(Shaper);
 REFSHAPE_STRATEGY_BENCH(None);
@@ -50,6 +58,6 @@ REFSHAPE_STRATEGY_BENCH(Stop);
 REFSHAPE_STRATEGY_BENCH(Admittance);
 REFSHAPE_STRATEGY_BENCH(Impedance);
 REFSHAPE_STRATEGY_BENCH(Retract);
-BENCHMARK_CAPTURE(BM_StrategyStep, Retract_moving, StrategyType::kRetract, true, 1e9);
+BENCHMARK_CAPTURE(BM_StrategyStep, Retract_moving, &Make<shaper::RetractKind>, true, 1e9);
 
 }  // namespace

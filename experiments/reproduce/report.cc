@@ -231,7 +231,7 @@ std::string PlantDescription(const fs::path& sweep_dir) {
     << "` in `" << sc.robot.parent_path().filename().string() << "` (hand: rigid parts "
     << (sc.hand.rigid == sim::RigidParts::kLumped ? "lumped into one body" : "one body per link") << ", fingers "
     << (sc.hand.fingers == sim::FingerMode::kFrozen ? "frozen" : "compliant") << "); the embedded controller `"
-    << sim::ControllerTypeName(sc.controller.type) << "` at " << ReportNumber(1.0 / sc.physics.dt, "%.0f")
+    << sc.controller.name() << "` at " << ReportNumber(1.0 / sc.physics.dt, "%.0f")
     << " Hz on its own KDL model, differential IK; sensors sampled at " << ReportNumber(sc.sensor.rate, "%g") << " Hz, "
     << (sc.sensor.filter > 0 ? "a first-order " + ReportNumber(sc.sensor.filter, "%g") + " Hz filter" : std::string("no filter"))
     << ", " << ReportNumber(sc.sensor.delay * 1e3, "%g") << " ms delay, " << ReportNumber(sc.sensor.resolution * 1e3, "%g")

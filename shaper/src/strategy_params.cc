@@ -1,44 +1,12 @@
 #include "refshape/shaper/strategy_params.h"
 
-#include <array>
 #include <cmath>
 #include <sstream>
 
 #include "refshape/io/config_archive.h"
 #include "refshape/io/number_text.h"
-#include "refshape/shaper/contact_detector.h"
 
 namespace refshape::shaper {
-namespace {
-
-constexpr std::array<std::pair<StrategyType, std::string_view>, 6> kNames{{
-    {StrategyType::kShaper, "shaper"},
-    {StrategyType::kNone, "none"},
-    {StrategyType::kStop, "stop"},
-    {StrategyType::kAdmittance, "admittance"},
-    {StrategyType::kImpedance, "impedance"},
-    {StrategyType::kRetract, "retract"},
-}};
-
-std::string Prefixed(std::string_view prefix, std::string message) {
-  if (message.empty()) return message;
-  return std::string(prefix) + "." + message;
-}
-
-}  // namespace
-
-std::string_view StrategyTypeName(StrategyType type) noexcept {
-  for (const auto& [t, name] : kNames)
-    if (t == type) return name;
-  return "unknown";
-}
-
-std::optional<StrategyType> ParseStrategyType(std::string_view name) noexcept {
-  for (const auto& [t, n] : kNames)
-    if (n == name) return t;
-  return std::nullopt;
-}
-
 std::string ValidateAdmittanceParams(const AdmittanceParams& p) { return io::ValidateConfig(p); }
 
 std::string ValidateImpedanceParams(const ImpedanceParams& p) { return io::ValidateConfig(p); }
@@ -63,28 +31,6 @@ std::string ValidateImpedanceSampling(const ImpedanceParams& p, double dt) {
     }
   }
   return {};
-}
-
-std::string ValidateStrategyParams(const StrategyParams& p) {
-  if (std::string e = ValidateContactThreshold(p.fth); !e.empty()) return e;
-  switch (p.type) {
-    case StrategyType::kShaper: {
-      ShaperParams shaper = p.shaper;
-      shaper.fth = p.fth;
-      return Prefixed("shaper", ValidateShaperParams(shaper));
-    }
-    case StrategyType::kNone:
-    case StrategyType::kStop:
-      return {};
-    case StrategyType::kAdmittance:
-      return Prefixed("admittance", ValidateAdmittanceParams(p.admittance));
-    case StrategyType::kImpedance:
-      return Prefixed("impedance", ValidateImpedanceParams(p.impedance));
-    case StrategyType::kRetract:
-      return Prefixed("retract", ValidateRetractParams(p.retract));
-  }
-  return "type = " + std::to_string(static_cast<int>(p.type)) +
-         " is out of range: must be one of shaper, none, stop, admittance, impedance, retract";
 }
 
 }  // namespace refshape::shaper

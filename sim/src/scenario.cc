@@ -48,10 +48,8 @@ namespace {
 
 // Checks across components (each config's own ranges were checked where it was read).
 void CheckAcrossComponents(const Scenario& s, const io::YamlMap& m) {
-  if (s.strategy.type == StrategyType::kImpedance) {
-    if (std::string err = shaper::ValidateImpedanceSampling(s.strategy.impedance, s.physics.dt); !err.empty())
-      throw io::InputError({s.file.string(), 0}, "strategy.impedance: " + err);
-  }
+  if (std::string err = s.strategy.CheckControlPeriod(s.physics.dt); !err.empty())
+    throw io::InputError({s.file.string(), 0}, "strategy." + std::string(s.strategy.name()) + ": " + err);
   // A csv forearm trajectory is read and checked now, before anything runs (file:line errors).
   const ObstacleMotionConfig& motion = s.obstacle.forearm.motion;
   if (motion.profile == MotionProfile::kCsv) {

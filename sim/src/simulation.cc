@@ -5,12 +5,11 @@
 #include <numbers>
 #include <optional>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 #include <sstream>
 
 #include "refshape/io/number_text.h"
-#include "refshape/shaper/contact_detector.h"
-#include "refshape/shaper/reference_strategy.h"
 #include "refshape/sim/differential_ik.h"
 #include "refshape/sim/embedded_controller.h"
 #include "refshape/io/input_error.h"
@@ -22,6 +21,7 @@
 #include "refshape/sim/robot_profile.h"
 #include "refshape/sim/sensor_model.h"
 #include "refshape/sim/tick_loop.h"
+#include "refshape/sim/strategy_registry.h"
 #include "refshape/sim/tick_strategy.h"
 #include "refshape/sim/trajectory.h"
 #include "refshape/sim/urdf_loader.h"
@@ -47,9 +47,7 @@ struct Simulation::Impl {
   std::optional<EmbeddedController> controller;
   std::optional<DifferentialIk> ik;
   std::optional<QuinticTrajectory> trajectory;
-  std::unique_ptr<shaper::ReferenceStrategy> reference;  // reference-level strategies
-  std::optional<shaper::ContactDetector> detector;       // torque-level strategies (float, reflex)
-  std::unique_ptr<TickStrategy> strategy;  // the tick loop's strategy stage, over one of the two above
+  std::unique_ptr<TickStrategy> strategy;  // the tick loop's strategy stage (the chosen kind's)
   std::vector<SensorModel> sensors;
   std::vector<int> sensor_links;
   int controlled_link = -1;
@@ -76,7 +74,6 @@ struct Simulation::Impl {
   io::InputError RobotError(const std::exception& e) const;
   Eigen::VectorXd SolveStatic(const Eigen::VectorXd& q0, const Eigen::Vector3d& p, double* error);
   void BuildScene();
-  std::unique_ptr<TickStrategy> MakeTickStrategy(const StrategyConfig& config);
 };
 
 namespace {
@@ -351,34 +348,20 @@ void Simulation::Impl::MakeStartPosture(const TrajectoryConfig& config) {
 // error dynamics (w = 2 pi bandwidth: Kp = w^2, Kd = 2 zeta w on every joint); either times the scales.
 void Simulation::Impl::MakeController(const PhysicsConfig& physics, const ControllerScenarioConfig& config) {
   const int n = facts.num_dofs;
+  const ControllerKind& kind = config.kind();
+  ControllerGainsInput in;
+  in.profile_kp = Eigen::Map<const Eigen::VectorXd>(profile.kp.data(), n);
+  in.profile_kd = Eigen::Map<const Eigen::VectorXd>(profile.kd.data(), n);
+  in.kp_scale = config.kp_scale;
+  in.kd_scale = config.kd_scale;
   ControllerConfig cc;
-  cc.type = config.type;
-  const bool computed_torque = config.type == ControllerType::kComputedTorque;
-  if (computed_torque) {
-    const double w = 2.0 * std::numbers::pi * config.bandwidth;  // [rad/s]
-    cc.kp = Eigen::VectorXd::Constant(n, w * w * config.kp_scale);
-    cc.kd = Eigen::VectorXd::Constant(n, 2.0 * config.damping_ratio * w * config.kd_scale);
-  } else {
-    cc.kp = Eigen::Map<const Eigen::VectorXd>(profile.kp.data(), n) * config.kp_scale;
-    cc.kd = Eigen::Map<const Eigen::VectorXd>(profile.kd.data(), n) * config.kd_scale;
-  }
+  cc.type = kind.law;
+  std::tie(cc.kp, cc.kd) = kind.gains(config.kind_params(), in);
   cc.q_home = HomePosture();
   cc.dt = physics.dt;
   if (std::string err = ValidateControllerConfig(cc, *model); !err.empty()) {
-    const bool scaled = config.kp_scale != 1.0 || config.kd_scale != 1.0;
-    std::string why;
-    if (computed_torque) {
-      why = " (controller.type = computed_torque: Kp = (2 pi controller.bandwidth)^2 * controller.kp_scale, "
-            "Kd = 2 controller.damping_ratio (2 pi controller.bandwidth) * controller.kd_scale with "
-            "controller.bandwidth = " + io::ShortNumberText(config.bandwidth) + " Hz, controller.damping_ratio = " +
-            io::ShortNumberText(config.damping_ratio) + ", controller.kp_scale = " + io::ShortNumberText(config.kp_scale) +
-            ", controller.kd_scale = " + io::ShortNumberText(config.kd_scale) + ")";
-    } else if (scaled) {
-      why = " (the profile's gains times controller.kp_scale = " + io::ShortNumberText(config.kp_scale) +
-            ", controller.kd_scale = " + io::ShortNumberText(config.kd_scale) + ")";
-    }
-    throw io::InputError({computed_torque || scaled ? scenario.file.string() : profile.file.string(), 0},
-                         "controller: " + err + why);
+    throw io::InputError({kind.from_scenario(in) ? scenario.file.string() : profile.file.string(), 0},
+                         "controller: " + err + kind.explain(config.kind_params(), in));
   }
   controller.emplace(*model, cc);
 }
@@ -388,15 +371,16 @@ void Simulation::Impl::MakeNominalTrajectory(const TrajectoryConfig& config) {
   facts.motion_duration = trajectory->duration();
 }
 
-// Reference-level strategies are the shaper library's; float and reflex act through a controller
-// mode and need only the common detection.
+// The chosen kind's stage (strategy_registry.h), with what a strategy may use: the common gate, the
+// control period and the controller's model at the controlled point.
 void Simulation::Impl::MakeStrategy(const StrategyConfig& config) {
-  if (config.torque_level()) {
-    detector.emplace(config.shaper.fth);
-  } else {
-    reference = shaper::MakeReferenceStrategy(config.ReferenceParams());
-  }
-  strategy = MakeTickStrategy(config);
+  StrategySetup setup;
+  setup.fth = config.shaper().fth;
+  setup.dt = scenario.physics.dt;
+  setup.model = &*model;
+  setup.link_index = model_controlled_link;
+  setup.p_LP = profile.controlled_offset;
+  strategy = config.MakeStage(setup);
 }
 
 void Simulation::Impl::MakeSensors(const SensorConfig& config, double dt, std::uint64_t seed) {
@@ -441,7 +425,7 @@ std::vector<run_folder::Visual> LinkVisuals(const Link& link) {
 }  // namespace
 
 void Simulation::Impl::BuildScene() {
-  scene.strategy = std::string(StrategyTypeName(scenario.strategy.type));
+  scene.strategy = std::string(scenario.strategy.name());
   for (std::size_t l = 0; l < description.links.size(); ++l) {
     const Link& link = description.links[l];
     if (link.visuals.empty()) continue;
@@ -482,16 +466,6 @@ Simulation::~Simulation() = default;
 const run_folder::Scene& Simulation::scene() const { return impl_->scene; }
 const Simulation::Facts& Simulation::facts() const { return impl_->facts; }
 
-std::unique_ptr<TickStrategy> Simulation::Impl::MakeTickStrategy(const StrategyConfig& config) {
-  if (reference) return std::make_unique<ReferenceLevelStrategy>(*reference);
-  if (config.type == StrategyType::kFloat) return std::make_unique<FloatStrategy>(*detector);
-  if (config.type == StrategyType::kReflex)
-    return std::make_unique<ReflexStrategy>(*detector, *model, model_controlled_link, profile.controlled_offset,
-                                            config.reflex.gain, config.reflex.push_time);
-  throw std::invalid_argument("Simulation: strategy '" + std::string(StrategyTypeName(config.type)) +
-                              "' has no tick-loop stage");
-}
-
 SimulationResult Simulation::Run() {
   Impl& m = *impl_;
   const Scenario& s = m.scenario;
@@ -521,8 +495,8 @@ SimulationResult Simulation::Run() {
     parts.contact_radius = i == 0 ? m.profile.sensors[i].radius
                                   : std::min(parts.contact_radius, m.profile.sensors[i].radius);
   // The gate every strategy detects with, and the shaper's switching width (the latch metrics).
-  parts.detect_threshold = s.strategy.shaper.fth;
-  parts.latch_delta = s.strategy.shaper.delta;
+  parts.detect_threshold = s.strategy.shaper().fth;
+  parts.latch_delta = s.strategy.shaper().delta;
   return TickLoop(parts).Run();
 }
 
@@ -532,7 +506,7 @@ SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::pa
   SimulationResult result = sim.Run();
   run_folder::RunOutput out;
   out.info = info_template;
-  out.info.strategy = std::string(StrategyTypeName(scenario.strategy.type));
+  out.info.strategy = std::string(scenario.strategy.name());
   out.info.status = result.status;
   out.info.wall_time = result.wall_time;
   out.info.simulated_time = result.simulated_time;

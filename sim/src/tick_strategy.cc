@@ -1,8 +1,27 @@
 #include "refshape/sim/tick_strategy.h"
 
+#include <stdexcept>
+
 #include "refshape/io/demand.h"
 
 namespace refshape::sim {
+namespace {
+
+// A torque-level strategy with the detector it detects with (owned; declared first, so that it is
+// built before the strategy that refers to it).
+template <class S>
+class WithOwnDetector final : public TickStrategy {
+ public:
+  template <class... Args>
+  explicit WithOwnDetector(double fth, Args&&... args) : detector_(fth), strategy_(detector_, std::forward<Args>(args)...) {}
+  void Step(const StrategyInput& in, StrategyCommand* out) noexcept override { strategy_.Step(in, out); }
+
+ private:
+  shaper::ContactDetector detector_;
+  S strategy_;
+};
+
+}  // namespace
 
 void ReferenceLevelStrategy::Step(const StrategyInput& in, StrategyCommand* out) noexcept {
   *out = StrategyCommand{};
@@ -62,6 +81,16 @@ void ReflexStrategy::React(const StrategyInput& in, double since, StrategyComman
   out->mode = ControlMode::kPosition;
   out->q_ref = &q_hold_;
   out->qd_ref = &zeros_;
+}
+
+std::unique_ptr<TickStrategy> FloatKind::Make(const StrategySetup& setup, const Params&) {
+  return std::make_unique<WithOwnDetector<FloatStrategy>>(setup.fth);
+}
+
+std::unique_ptr<TickStrategy> ReflexKind::Make(const StrategySetup& setup, const Params& params) {
+  if (setup.model == nullptr) throw std::invalid_argument("reflex: needs the controller's model (StrategySetup::model)");
+  return std::make_unique<WithOwnDetector<ReflexStrategy>>(setup.fth, *setup.model, setup.link_index, setup.p_LP,
+                                                           params.gain, params.push_time);
 }
 
 }  // namespace refshape::sim

@@ -11,7 +11,13 @@
 #include <random>
 #include <vector>
 
+#include "refshape/shaper/admittance_strategy.h"
+#include "refshape/shaper/impedance_strategy.h"
+#include "refshape/shaper/none_strategy.h"
 #include "refshape/shaper/reference_strategy.h"
+#include "refshape/shaper/retract_strategy.h"
+#include "refshape/shaper/shaper_strategy.h"
+#include "refshape/shaper/stop_strategy.h"
 
 
 
@@ -24,13 +30,13 @@ TEST(ReferenceStrategyRealTime, StepAndResetDoNotAllocate) {
   std::vector<Vec3> forces(20000);
   for (auto& v : forces) v = Vec3(f(rng), f(rng), f(rng));
   std::vector<std::unique_ptr<ReferenceStrategy>> strategies;
-  for (StrategyType type :
-       {StrategyType::kShaper, StrategyType::kNone, StrategyType::kStop, StrategyType::kAdmittance,
-        StrategyType::kImpedance, StrategyType::kRetract}) {
-    StrategyParams p;
-    p.type = type;
-    strategies.push_back(MakeReferenceStrategy(p));
-  }
+  // Every reference-level kind, through its descriptor.
+  strategies.push_back(MakeReferenceStrategy<ShaperKind>(0.5, {}));
+  strategies.push_back(MakeReferenceStrategy<NoneKind>(0.5, {}));
+  strategies.push_back(MakeReferenceStrategy<StopKind>(0.5, {}));
+  strategies.push_back(MakeReferenceStrategy<AdmittanceKind>(0.5, {}));
+  strategies.push_back(MakeReferenceStrategy<ImpedanceKind>(0.5, {}));
+  strategies.push_back(MakeReferenceStrategy<RetractKind>(0.5, {}));
   // The counter works (so that the test cannot pass vacuously).
   const long before_sanity = refshape::testing::NewCalls();
   void* probe = ::operator new(16);

@@ -26,9 +26,48 @@ namespace {
 
 constexpr double kTick = 1e-3;
 constexpr double kFth = 0.5;
+
+// The six reference-level kinds, each built through its descriptor (the simulator's table,
+// sim/src/strategy_registry.cc, registers the same six). A selection for this file's tables.
+enum class StrategyType { kShaper, kNone, kStop, kAdmittance, kImpedance, kRetract };
 const std::vector<StrategyType> kAllTypes = {StrategyType::kShaper,    StrategyType::kNone,
                                              StrategyType::kStop,      StrategyType::kAdmittance,
                                              StrategyType::kImpedance, StrategyType::kRetract};
+
+// One kind with the parameters of every kind, as a scenario holds them.
+struct StrategyParams {
+  StrategyType type = StrategyType::kShaper;
+  double fth = 0.5;
+  ShaperParams shaper;
+  AdmittanceParams admittance;
+  ImpedanceParams impedance;
+  RetractParams retract;
+};
+
+std::string_view KindName(StrategyType type) {
+  switch (type) {
+    case StrategyType::kShaper: return ShaperKind::kName;
+    case StrategyType::kNone: return NoneKind::kName;
+    case StrategyType::kStop: return StopKind::kName;
+    case StrategyType::kAdmittance: return AdmittanceKind::kName;
+    case StrategyType::kImpedance: return ImpedanceKind::kName;
+    case StrategyType::kRetract: return RetractKind::kName;
+  }
+  return "unknown";
+}
+
+// The descriptor's factory of p.type (MakeReferenceStrategy<Kind>, reference_strategy.h).
+std::unique_ptr<ReferenceStrategy> MakeByType(const StrategyParams& p) {
+  switch (p.type) {
+    case StrategyType::kShaper: return MakeReferenceStrategy<ShaperKind>(p.fth, p.shaper);
+    case StrategyType::kNone: return MakeReferenceStrategy<NoneKind>(p.fth, {});
+    case StrategyType::kStop: return MakeReferenceStrategy<StopKind>(p.fth, {});
+    case StrategyType::kAdmittance: return MakeReferenceStrategy<AdmittanceKind>(p.fth, p.admittance);
+    case StrategyType::kImpedance: return MakeReferenceStrategy<ImpedanceKind>(p.fth, p.impedance);
+    case StrategyType::kRetract: return MakeReferenceStrategy<RetractKind>(p.fth, p.retract);
+  }
+  return nullptr;
+}
 
 // A nominal moving at constant velocity v_W from p0 (so that sn' is exact in finite differences).
 Vec3 Ramp(double t, const Vec3& v = Vec3(0.0, -0.1, 0.0)) {
@@ -39,12 +78,12 @@ std::unique_ptr<ReferenceStrategy> Make(StrategyType type, double fth = kFth) {
   StrategyParams p;
   p.type = type;
   p.fth = fth;
-  return MakeReferenceStrategy(p);
+  return MakeByType(p);
 }
 
 std::string FactoryMessage(const StrategyParams& p) {
   try {
-    MakeReferenceStrategy(p);
+    MakeByType(p);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -58,7 +97,7 @@ TEST(StrategyParams, DefaultsAreValidAndHaveTheStatedDynamics) {
   StrategyParams p;
   for (StrategyType type : kAllTypes) {
     p.type = type;
-    EXPECT_EQ(ValidateStrategyParams(p), "") << StrategyTypeName(type);
+    EXPECT_EQ(FactoryMessage(p), "no error") << KindName(type);
   }
   const ImpedanceParams imp;
   for (int i = 0; i < 3; ++i) {
@@ -118,14 +157,15 @@ TEST(StrategyParams, RejectsOutOfRangeWithNameValueAndRange) {
   EXPECT_THROW(ContactDetector(std::nan("")), std::invalid_argument);
 }
 
+// Each strategy's name() is its descriptor's kName (the scenario's strategy.type), six distinct
+// names; float and reflex are the simulator's (tests/sim/config_test.cc "StrategyRegistry").
 TEST(StrategyParams, NamesRoundTripAndTorqueLevelModesAreNotHere) {
+  std::vector<std::string> names;
   for (StrategyType type : kAllTypes) {
-    EXPECT_EQ(ParseStrategyType(StrategyTypeName(type)), type);
-    EXPECT_EQ(Make(type)->name(), StrategyTypeName(type));
+    EXPECT_EQ(Make(type)->name(), KindName(type));
+    names.emplace_back(KindName(type));
   }
-  EXPECT_EQ(ParseStrategyType("float"), std::nullopt);
-  EXPECT_EQ(ParseStrategyType("reflex"), std::nullopt);
-  EXPECT_EQ(ParseStrategyType("Stop"), std::nullopt);
+  EXPECT_EQ(names, (std::vector<std::string>{"shaper", "none", "stop", "admittance", "impedance", "retract"}));
 }
 
 TEST(StrategyFactory, ShaperUsesTheCommonThresholdNotItsOwn) {
@@ -133,7 +173,7 @@ TEST(StrategyFactory, ShaperUsesTheCommonThresholdNotItsOwn) {
   p.type = StrategyType::kShaper;
   p.fth = 1.0;
   p.shaper.fth = 0.1;
-  auto s = MakeReferenceStrategy(p);
+  auto s = MakeByType(p);
   s->Step(0.0, Ramp(0.0), Vec3(0.0, 0.9, 0.0));
   EXPECT_FALSE(s->detected());  // 0.9 N < fth = 1 N although > shaper.fth
   s->Step(kTick, Ramp(kTick), Vec3(0.0, 1.0, 0.0));

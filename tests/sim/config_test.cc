@@ -205,9 +205,9 @@ TEST_F(ConfigTest, ShaperParamsFileAndScenarioShaperBlockReadAlike) {
   const shaper::ShaperParams p = LoadShaperParamsFile(Write("p.yaml", "fth: 0.25\nk: [10, 20, 30]\nko: 7\ndelta: 0.5\nswitching: cubic\n"));
   Write("robot.yaml", "# placeholder\n");
   const Scenario s = LoadScenario(Write("s.yaml", "robot: robot.yaml\nstrategy:\n  shaper: " + block + "\n"));
-  EXPECT_EQ(Flatten(p), Flatten(s.strategy.shaper));
+  EXPECT_EQ(Flatten(p), Flatten(s.strategy.shaper()));
   EXPECT_EQ(Flatten(LoadShaperParamsFile(files.params[0])),
-            Flatten(LoadScenario(kScenarios / "wood_contact.yaml").strategy.shaper));
+            Flatten(LoadScenario(kScenarios / "wood_contact.yaml").strategy.shaper()));
   // The params file keeps its required keys; the scenario's block does not need them.
   try {
     LoadShaperParamsFile(Write("q.yaml", "fth: 0.5\nk: 50\n"));
@@ -216,7 +216,7 @@ TEST_F(ConfigTest, ShaperParamsFileAndScenarioShaperBlockReadAlike) {
     EXPECT_EQ(std::string(e.what()), (dir_ / "q.yaml").string() +
                                          ": key 'ko' is missing; required keys: fth, k, ko (optional: delta, switching)");
   }
-  EXPECT_EQ(LoadScenario(Write("t.yaml", "robot: robot.yaml\nstrategy: {shaper: {k: 5}}\n")).strategy.shaper.ko,
+  EXPECT_EQ(LoadScenario(Write("t.yaml", "robot: robot.yaml\nstrategy: {shaper: {k: 5}}\n")).strategy.shaper().ko,
             shaper::ShaperParams{}.ko);
 }
 
@@ -257,7 +257,7 @@ TEST(ConfigRanges, EveryRangeIsDeclaredOnceAndCheckedAlikeEverywhere) {
     // The component's own constructor, where it takes the config alone.
     std::string built = "no error";
     try {
-      if (f.path.rfind("strategy.shaper.", 0) == 0) shaper::ReferenceShaper shaper(c.strategy.shaper);
+      if (f.path.rfind("strategy.shaper.", 0) == 0) shaper::ReferenceShaper shaper(c.strategy.shaper());
       if (f.path.rfind("sensor.", 0) == 0) SensorModel sensor(c.sensor, c.physics.dt, 1);
     } catch (const std::invalid_argument& e) {
       built = e.what();
@@ -280,29 +280,34 @@ TEST(ConfigRanges, KoOutOfRangeHasOneMessageFromYamlCodeAndTheLaw) {
   EXPECT_THROW(shaper::ReferenceShaper{p}, std::invalid_argument);
 }
 
+// The eight names come from the registry, one descriptor each (strategy_registry.h); six are the
+// shaper library's reference-level kinds, named as that library names them.
 TEST(StrategyTypes, EightNamesParsedOnceAgreeWithTheShaperLibrary) {
-  EXPECT_EQ(io::ChoiceList<StrategyType>(kStrategyTypeNames),
+  const StrategyRegistry& registry = StrategyRegistry::Global();
+  EXPECT_EQ(io::ChoiceList<StrategyKindId>(registry.names()),
             "one of shaper, none, stop, float, reflex, admittance, impedance, retract");
   int reference = 0;
-  for (const auto& [type, name] : kStrategyTypeNames) {
-    EXPECT_EQ(io::ParseChoice<StrategyType>(kStrategyTypeNames, name), type);
-    EXPECT_EQ(StrategyTypeName(type), name);
-    const std::optional<shaper::StrategyType> ref = ReferenceType(type);
+  for (const auto& [id, name] : registry.names()) {
+    EXPECT_EQ(io::ParseChoice<StrategyKindId>(registry.names(), name), id);
+    EXPECT_EQ(registry.kind(id).name, name);
+    EXPECT_EQ(registry.Find(name), &registry.kind(id));
     StrategyConfig c;
-    c.type = type;
-    EXPECT_EQ(c.torque_level(), !ref.has_value()) << name;
-    if (ref) {
+    c.type = id;
+    EXPECT_EQ(c.name(), name);
+    if (registry.kind(id).reference_level) {
       ++reference;
-      EXPECT_EQ(shaper::StrategyTypeName(*ref), name);  // one set of names for the reference level
-      EXPECT_EQ(c.ReferenceParams().type, *ref);
+      StrategySetup setup;
+      setup.fth = c.shaper().fth;
+      EXPECT_NE(c.MakeStage(setup), nullptr) << name;  // the shaper library's strategy of that name
     }
   }
   EXPECT_EQ(reference, 6);
-  EXPECT_FALSE(ReferenceType(StrategyType::kFloat));
-  EXPECT_FALSE(ReferenceType(StrategyType::kReflex));
+  EXPECT_FALSE(registry.Find("float")->reference_level);
+  EXPECT_FALSE(registry.Find("reflex")->reference_level);
+  EXPECT_EQ(registry.Find("Stop"), nullptr);
   const fs::path wood = kScenarios / "wood_contact.yaml";
-  EXPECT_EQ(LoadScenario(wood, {ParseOverride("strategy.type=reflex")}).strategy.type, StrategyType::kReflex);
-  EXPECT_EQ(LoadScenario(wood, {ParseOverride("strategy.type=retract")}).strategy.type, StrategyType::kRetract);
+  EXPECT_EQ(LoadScenario(wood, {ParseOverride("strategy.type=reflex")}).strategy.name(), "reflex");
+  EXPECT_EQ(LoadScenario(wood, {ParseOverride("strategy.type=retract")}).strategy.name(), "retract");
   EXPECT_NE(ResolvedScenarioYaml(LoadScenario(wood, {ParseOverride("strategy.type=float")})).find("  type: float\n"),
             std::string::npos);
 }

@@ -2,6 +2,7 @@
 // mode, non-finite inputs, config validation, and a closed loop on the model's own dynamics; the
 // computed-torque law against its expected error dynamics (e'' + Kd e' + Kp e = 0), its torque
 // limiting by direction and its stability check.
+#include "refshape/sim/controller_registry.h"
 #include "refshape/sim/embedded_controller.h"
 
 #include <gtest/gtest.h>
@@ -321,8 +322,8 @@ TEST_F(ControllerTest, ComputedTorqueNonFiniteReferenceAccelerationIsFlagged) {
   EXPECT_EQ(ctrl.tau(), zero_);
   ctrl.SetMode(ControlMode::kGravityCompensation);  // the reference is unused there
   EXPECT_EQ(ctrl.Compute(q_, zero_, nan, nan, nan, zero_), ControllerStatus::kOk);
-  EXPECT_EQ(ControllerTypeName(ControllerType::kComputedTorque), "computed_torque");
-  EXPECT_EQ(ControllerTypeName(ControllerType::kPdGravity), "pd_gravity");
+  EXPECT_EQ(ControllerRegistry::Global().Find("computed_torque")->law, ControllerType::kComputedTorque);
+  EXPECT_EQ(ControllerRegistry::Global().Find("pd_gravity")->law, ControllerType::kPdGravity);
 }
 
 // The computed-torque loop has unit inertia per joint: the bounds are dt Kd <= 0.5 and

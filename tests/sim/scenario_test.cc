@@ -47,9 +47,9 @@ TEST_F(ScenarioTest, FixedKeyPathsAndDefaults) {
   EXPECT_EQ(*s.trajectory.contact_velocity, 0.2);
   EXPECT_NEAR(s.trajectory.MotionDuration(), 1.875 * 0.194 / 0.2, 1e-12);
   EXPECT_EQ(ObstacleTypeName(s.obstacle.type), "forearm");
-  EXPECT_EQ(s.strategy.shaper.k, Vec3(10, 20, 30));
-  EXPECT_EQ(s.strategy.shaper.ko, Vec3::Constant(60));
-  EXPECT_EQ(s.strategy.shaper.switching, shaper::Switching::kCubic);
+  EXPECT_EQ(s.strategy.shaper().k, Vec3(10, 20, 30));
+  EXPECT_EQ(s.strategy.shaper().ko, Vec3::Constant(60));
+  EXPECT_EQ(s.strategy.shaper().switching, shaper::Switching::kCubic);
   EXPECT_EQ(s.physics.dt, 1e-3);          // default
   EXPECT_EQ(s.sensor.resolution, 0.0025);  // default
 }
@@ -70,13 +70,14 @@ TEST_F(ScenarioTest, WithoutARobotKeyTheRobotIsTheBuiltInProfileNotOneBesideTheS
 
 TEST_F(ScenarioTest, ControllerTypeAndItsGainsKeys) {
   const Scenario s = LoadScenario(Write("robot: robot.yaml\n"));
-  EXPECT_EQ(s.controller.type, ControllerType::kComputedTorque);  // the default (docs/models.md)
-  EXPECT_EQ(s.controller.bandwidth, 20.0);
-  EXPECT_EQ(s.controller.damping_ratio, 0.7);
+  EXPECT_EQ(s.controller.name(), "computed_torque");  // the default (docs/models.md)
+  EXPECT_EQ(s.controller.kind().law, ControllerType::kComputedTorque);
+  EXPECT_EQ(s.controller.Params<ComputedTorqueParams>("computed_torque").bandwidth, 20.0);
+  EXPECT_EQ(s.controller.Params<ComputedTorqueParams>("computed_torque").damping_ratio, 0.7);
   EXPECT_NE(ResolvedScenarioYaml(s).find("  type: computed_torque\n"), std::string::npos);
-  EXPECT_EQ(LoadScenario(Write("robot: robot.yaml\ncontroller: {type: pd_gravity}\n")).controller.type,
+  EXPECT_EQ(LoadScenario(Write("robot: robot.yaml\ncontroller: {type: pd_gravity}\n")).controller.kind().law,
             ControllerType::kPdGravity);
-  EXPECT_EQ(LoadScenario(Write("robot: robot.yaml\n"), {ParseOverride("controller.type=pd_gravity")}).controller.type,
+  EXPECT_EQ(LoadScenario(Write("robot: robot.yaml\n"), {ParseOverride("controller.type=pd_gravity")}).controller.kind().law,
             ControllerType::kPdGravity);
   EXPECT_NE(ErrorOf("robot: robot.yaml\ncontroller:\n  type: pid\n")
                 .find(":3: key 'controller.type': value 'pid' is not a known choice; allowed: one of pd_gravity, computed_torque"),
@@ -164,7 +165,7 @@ TEST_F(ScenarioTest, OverridesApplyAndAreNamedInErrors) {
   const Scenario s = LoadScenario(p, {ParseOverride("strategy.shaper.k=20"),
                                       ParseOverride("trajectory.end=[-0.852,-0.1,0.6]"),
                                       ParseOverride("obstacle.box.stiffness=1e4")});
-  EXPECT_EQ(s.strategy.shaper.k, Vec3::Constant(20));
+  EXPECT_EQ(s.strategy.shaper().k, Vec3::Constant(20));
   EXPECT_EQ(s.trajectory.end, Vec3(-0.852, -0.1, 0.6));
   EXPECT_EQ(s.obstacle.box.stiffness, 1e4);
   EXPECT_EQ(ErrorOf("robot: robot.yaml\n", {ParseOverride("strategy.shaper.ko=-3")}),
@@ -226,7 +227,7 @@ TEST_F(ScenarioTest, ResolvedScenarioRoundTripsExactly) {
   std::ofstream(dir_ / "r.yaml") << yaml;
   const Scenario b = LoadScenario(dir_ / "r.yaml");
   EXPECT_EQ(ResolvedScenarioYaml(b), yaml);
-  EXPECT_EQ(b.strategy.shaper.k, Vec3(1.1, 2.2, 3.3));
+  EXPECT_EQ(b.strategy.shaper().k, Vec3(1.1, 2.2, 3.3));
   EXPECT_EQ(*b.trajectory.duration, 2.1);
   EXPECT_FALSE(b.trajectory.contact_velocity.has_value());
   EXPECT_EQ(b.sensor.bias, Vec3(0.01, 0, -0.02));

@@ -146,12 +146,12 @@ struct Rig {
       strategy = std::make_unique<FloatStrategy>(*detector);
     } else if (type == "reflex") {
       strategy = std::make_unique<ReflexStrategy>(*detector, model, kSensorLink, kOffset, reflex_gain, push_time);
-    } else {
-      shaper::StrategyParams p;
-      p.type = *shaper::ParseStrategyType(type);
-      p.fth = fth;
-      reference = shaper::MakeReferenceStrategy(p);
-      strategy = std::make_unique<ReferenceLevelStrategy>(*reference);
+    } else {  // a reference-level kind of the registry, with its default parameters
+      const StrategyKind* kind = StrategyRegistry::Global().Find(type);
+      ASSERT_TRUE(kind != nullptr && kind->reference_level) << type;
+      StrategySetup setup;
+      setup.fth = fth;
+      strategy = kind->make(setup, kind->params ? &*kind->params : nullptr);
     }
   }
 

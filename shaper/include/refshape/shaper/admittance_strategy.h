@@ -17,6 +17,9 @@
 // |sn'(tc)| + |F|/k_a when F opposes the motion (the shaper keeps sd' continuous: Corollary 1).
 #pragma once
 
+#include <memory>
+#include <string_view>
+
 #include <limits>
 
 #include "refshape/shaper/contact_detector.h"
@@ -34,7 +37,7 @@ class AdmittanceStrategy final : public ReferenceStrategy {
   void Reset() noexcept override;
   bool detected() const noexcept override { return detector_.detected(); }
   double t_detect() const noexcept override { return detector_.t_detect(); }
-  std::string_view name() const noexcept override { return "admittance"; }
+  std::string_view name() const noexcept override;  // AdmittanceKind::kName
 
   const AdmittanceParams& params() const noexcept { return params_; }
   const ContactDetector& detector() const noexcept { return detector_; }
@@ -46,5 +49,17 @@ class AdmittanceStrategy final : public ReferenceStrategy {
   double t_prev_ = std::numeric_limits<double>::quiet_NaN();
   Vec3 sd_ = Vec3::Zero();
 };
+
+// The descriptor of `admittance` (reference_strategy.h "ReferenceStrategyKind"): its name, its
+// parameters (strategy.admittance.*) and its factory.
+struct AdmittanceKind {
+  static constexpr std::string_view kName = "admittance";
+  using Params = AdmittanceParams;
+  static std::unique_ptr<ReferenceStrategy> Make(double fth, const Params& params) {
+    return std::make_unique<AdmittanceStrategy>(fth, params);
+  }
+};
+
+inline std::string_view AdmittanceStrategy::name() const noexcept { return AdmittanceKind::kName; }
 
 }  // namespace refshape::shaper

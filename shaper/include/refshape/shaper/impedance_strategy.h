@@ -22,7 +22,11 @@
 // sd is C1 at tc (e' starts at 0): only its acceleration jumps, by Df/M.
 #pragma once
 
+#include <memory>
+#include <string_view>
+
 #include <limits>
+#include <string>
 
 #include "refshape/shaper/contact_detector.h"
 #include "refshape/shaper/reference_strategy.h"
@@ -45,7 +49,7 @@ class ImpedanceStrategy final : public ReferenceStrategy {
   void Reset() noexcept override;
   bool detected() const noexcept override { return detector_.detected(); }
   double t_detect() const noexcept override { return detector_.t_detect(); }
-  std::string_view name() const noexcept override { return "impedance"; }
+  std::string_view name() const noexcept override;  // ImpedanceKind::kName
 
   const ImpedanceParams& params() const noexcept { return params_; }
   const ImpedanceState& state() const noexcept { return state_; }
@@ -58,5 +62,21 @@ class ImpedanceStrategy final : public ReferenceStrategy {
   double t_prev_ = std::numeric_limits<double>::quiet_NaN();
   ImpedanceState state_;
 };
+
+// The descriptor of `impedance` (reference_strategy.h "ReferenceStrategyKind"): its name, its
+// parameters (strategy.impedance.*) and its factory.
+struct ImpedanceKind {
+  static constexpr std::string_view kName = "impedance";
+  using Params = ImpedanceParams;
+  static std::unique_ptr<ReferenceStrategy> Make(double fth, const Params& params) {
+    return std::make_unique<ImpedanceStrategy>(fth, params);
+  }
+  // The semi-implicit Euler step is stable only below a bound on the control period.
+  static std::string CheckControlPeriod(const Params& params, double dt) {
+    return ValidateImpedanceSampling(params, dt);
+  }
+};
+
+inline std::string_view ImpedanceStrategy::name() const noexcept { return ImpedanceKind::kName; }
 
 }  // namespace refshape::shaper

@@ -3,8 +3,12 @@
 // strategies.
 #pragma once
 
+#include <memory>
+#include <string_view>
+
 #include "refshape/shaper/contact_detector.h"
 #include "refshape/shaper/reference_strategy.h"
+#include "refshape/shaper/strategy_params.h"
 
 namespace refshape::shaper {
 
@@ -17,7 +21,7 @@ class NoneStrategy final : public ReferenceStrategy {
   void Reset() noexcept override;
   bool detected() const noexcept override { return detector_.detected(); }
   double t_detect() const noexcept override { return detector_.t_detect(); }
-  std::string_view name() const noexcept override { return "none"; }
+  std::string_view name() const noexcept override;  // NoneKind::kName
 
   const ContactDetector& detector() const noexcept { return detector_; }
 
@@ -25,5 +29,17 @@ class NoneStrategy final : public ReferenceStrategy {
   ContactDetector detector_;
   Vec3 sd_ = Vec3::Zero();
 };
+
+// The descriptor of `none` (reference_strategy.h "ReferenceStrategyKind"): its name, no
+// parameters (no block in the scenario) and its factory.
+struct NoneKind {
+  static constexpr std::string_view kName = "none";
+  using Params = NoParams;
+  static std::unique_ptr<ReferenceStrategy> Make(double fth, const Params&) {
+    return std::make_unique<NoneStrategy>(fth);
+  }
+};
+
+inline std::string_view NoneStrategy::name() const noexcept { return NoneKind::kName; }
 
 }  // namespace refshape::shaper

@@ -16,6 +16,9 @@
 // retract is not reacted to until Reset().
 #pragma once
 
+#include <memory>
+#include <string_view>
+
 #include <limits>
 
 #include "refshape/shaper/contact_detector.h"
@@ -40,7 +43,7 @@ class RetractStrategy final : public ReferenceStrategy {
   void Reset() noexcept override;
   bool detected() const noexcept override { return detector_.detected(); }
   double t_detect() const noexcept override { return detector_.t_detect(); }
-  std::string_view name() const noexcept override { return "retract"; }
+  std::string_view name() const noexcept override;  // RetractKind::kName
 
   const RetractParams& params() const noexcept { return params_; }
   const RetractState& state() const noexcept { return state_; }
@@ -51,5 +54,17 @@ class RetractStrategy final : public ReferenceStrategy {
   RetractParams params_;
   RetractState state_;
 };
+
+// The descriptor of `retract` (reference_strategy.h "ReferenceStrategyKind"): its name, its
+// parameters (strategy.retract.*) and its factory.
+struct RetractKind {
+  static constexpr std::string_view kName = "retract";
+  using Params = RetractParams;
+  static std::unique_ptr<ReferenceStrategy> Make(double fth, const Params& params) {
+    return std::make_unique<RetractStrategy>(fth, params);
+  }
+};
+
+inline std::string_view RetractStrategy::name() const noexcept { return RetractKind::kName; }
 
 }  // namespace refshape::shaper

@@ -4,6 +4,9 @@
 // rule as ContactDetector (tests check that both detect at the same sample).
 #pragma once
 
+#include <memory>
+#include <string_view>
+
 #include "refshape/shaper/reference_shaper.h"
 #include "refshape/shaper/reference_strategy.h"
 
@@ -20,7 +23,7 @@ class ShaperStrategy final : public ReferenceStrategy {
   void Reset() noexcept override { shaper_.Reset(); }
   bool detected() const noexcept override { return shaper_.state().latched; }
   double t_detect() const noexcept override { return shaper_.state().t_contact; }
-  std::string_view name() const noexcept override { return "shaper"; }
+  std::string_view name() const noexcept override;  // ShaperKind::kName
   const ShaperState* shaper_state() const noexcept override { return &shaper_.state(); }
 
   const ReferenceShaper& shaper() const noexcept { return shaper_; }
@@ -28,5 +31,19 @@ class ShaperStrategy final : public ReferenceStrategy {
  private:
   ReferenceShaper shaper_;
 };
+
+// The descriptor of `shaper` (reference_strategy.h "ReferenceStrategyKind"): its name, its
+// parameters (strategy.shaper.*; its fth is replaced by the common one) and its factory.
+struct ShaperKind {
+  static constexpr std::string_view kName = "shaper";
+  using Params = ShaperParams;
+  static std::unique_ptr<ReferenceStrategy> Make(double fth, const Params& params) {
+    ShaperParams p = params;
+    p.fth = fth;  // one threshold for every strategy
+    return std::make_unique<ShaperStrategy>(p);
+  }
+};
+
+inline std::string_view ShaperStrategy::name() const noexcept { return ShaperKind::kName; }
 
 }  // namespace refshape::shaper

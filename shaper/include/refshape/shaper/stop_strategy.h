@@ -7,8 +7,12 @@
 // allow); the contact force at tc stays applied, since the robot neither yields nor retreats.
 #pragma once
 
+#include <memory>
+#include <string_view>
+
 #include "refshape/shaper/contact_detector.h"
 #include "refshape/shaper/reference_strategy.h"
+#include "refshape/shaper/strategy_params.h"
 
 namespace refshape::shaper {
 
@@ -21,7 +25,7 @@ class StopStrategy final : public ReferenceStrategy {
   void Reset() noexcept override;
   bool detected() const noexcept override { return detector_.detected(); }
   double t_detect() const noexcept override { return detector_.t_detect(); }
-  std::string_view name() const noexcept override { return "stop"; }
+  std::string_view name() const noexcept override;  // StopKind::kName
 
   const ContactDetector& detector() const noexcept { return detector_; }
 
@@ -29,5 +33,17 @@ class StopStrategy final : public ReferenceStrategy {
   ContactDetector detector_;
   Vec3 sd_ = Vec3::Zero();  // sn while not detected, then sn(tc)
 };
+
+// The descriptor of `stop` (reference_strategy.h "ReferenceStrategyKind"): its name, no
+// parameters (no block in the scenario) and its factory.
+struct StopKind {
+  static constexpr std::string_view kName = "stop";
+  using Params = NoParams;
+  static std::unique_ptr<ReferenceStrategy> Make(double fth, const Params&) {
+    return std::make_unique<StopStrategy>(fth);
+  }
+};
+
+inline std::string_view StopStrategy::name() const noexcept { return StopKind::kName; }
 
 }  // namespace refshape::shaper

@@ -1,6 +1,8 @@
 // Parameters of the reference-level reaction strategies (docs/law.md): plain structs with documented
 // defaults, each with its Serialize (every field with its range, refshape/io/config_archive.h: the
-// scenario reader and the validators below check those same ranges), and the strategy names.
+// scenario reader and the validators below check those same ranges). Each strategy's descriptor
+// (its name, its parameter struct and its factory) is in its own header; the scenario's list of
+// strategies is the simulator's registry (sim/strategy_registry.h).
 //
 // Every strategy detects contact with the same ContactDetector and the same threshold fth (the gate
 // |F_i| >= fth, first passing sample = tc, latched until Reset). The equations of each strategy are
@@ -11,20 +13,17 @@
 // here.
 #pragma once
 
-#include <optional>
 #include <string>
-#include <string_view>
 
 #include "refshape/shaper/reference_shaper.h"
 
 namespace refshape::shaper {
 
-enum class StrategyType { kShaper, kNone, kStop, kAdmittance, kImpedance, kRetract };
-
-// "shaper", "none", "stop", "admittance", "impedance", "retract" (the scenario's strategy.type).
-std::string_view StrategyTypeName(StrategyType type) noexcept;
-// The inverse of StrategyTypeName; nullopt for any other text (including "float" and "reflex").
-std::optional<StrategyType> ParseStrategyType(std::string_view name) noexcept;
+// The parameters of a strategy that has none (none, stop): no block in the scenario.
+struct NoParams {
+  template <class Archive>
+  void Serialize(Archive*) {}
+};
 
 // admittance: sd' = Df / k_a from detection on (see admittance_strategy.h).
 struct AdmittanceParams {
@@ -73,17 +72,6 @@ struct RetractParams {
   }
 };
 
-struct StrategyParams {
-  StrategyType type = StrategyType::kShaper;
-  // The one detection threshold of every strategy [N], >= 0. The shaper is built with shaper.fth
-  // REPLACED by this value (shaper.fth is not read), so no two thresholds can disagree.
-  double fth = 0.5;
-  ShaperParams shaper;  // the paper's law (reference_shaper.h), fth excepted
-  AdmittanceParams admittance;
-  ImpedanceParams impedance;
-  RetractParams retract;
-};
-
 // Each returns empty when valid; otherwise one sentence naming the parameter, the value and the
 // allowed range, e.g. "k_a[1] = -2 is out of range: must be a finite number > 0 (N*s/m)".
 std::string ValidateAdmittanceParams(const AdmittanceParams& params);
@@ -93,8 +81,4 @@ std::string ValidateRetractParams(const RetractParams& params);
 // semi-implicit Euler step of impedance_strategy.h is stable on every axis, i.e.
 // (dt wn)^2 + 2 dt d/m < 4 with wn^2 = k/m; otherwise a sentence naming the axis, m, d, k and dt.
 std::string ValidateImpedanceSampling(const ImpedanceParams& params, double dt);
-// fth, then the parameters of the selected type only, with the struct's field name as prefix
-// ("impedance.m[0] = 0 is out of range: ...", "shaper.k[2] = ..."), as in the scenario key path.
-std::string ValidateStrategyParams(const StrategyParams& params);
-
 }  // namespace refshape::shaper

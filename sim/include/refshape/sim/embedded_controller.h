@@ -54,17 +54,8 @@ namespace refshape::sim {
 
 enum class ControlMode { kPosition, kGravityCompensation };
 enum class ControllerStatus { kOk, kNonFiniteInput };
+// The law (above); the scenario's names for them and how each makes its gains: controller_registry.h.
 enum class ControllerType { kPdGravity, kComputedTorque };
-
-inline constexpr std::array<std::pair<ControllerType, std::string_view>, 2> kControllerTypeNames{{
-    {ControllerType::kPdGravity, "pd_gravity"},
-    {ControllerType::kComputedTorque, "computed_torque"},
-}};
-
-// "pd_gravity", "computed_torque" (the scenario's controller.type).
-constexpr std::string_view ControllerTypeName(ControllerType type) noexcept {
-  return io::ChoiceName<ControllerType>(kControllerTypeNames, type);
-}
 
 struct ControllerConfig {
   ControllerType type = ControllerType::kPdGravity;

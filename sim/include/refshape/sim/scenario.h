@@ -9,6 +9,8 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -17,6 +19,7 @@
 #include "refshape/io/range.h"
 #include "refshape/io/override.h"
 #include "refshape/sim/embedded_controller.h"
+#include "refshape/sim/controller_registry.h"
 #include "refshape/sim/hand_config.h"
 #include "refshape/sim/plant_config.h"
 #include "refshape/sim/sensor_config.h"
@@ -27,13 +30,16 @@ namespace refshape::sim {
 
 using Vec3 = Eigen::Vector3d;
 
-// The robot's controller stack: the embedded controller's law (embedded_controller.h) and its gains,
-// the controller's model mismatch and the differential IK gain. Defaults and sources: docs/models.md.
+// The robot's controller stack: the embedded controller (controller.type, one descriptor per
+// controller: controller_registry.h) with its own parameters and gains, the scales on them, the
+// controller's model mismatch and the differential IK gain. Defaults and sources: docs/models.md.
 struct ControllerScenarioConfig {
-  ControllerType type = ControllerType::kComputedTorque;  // or pd_gravity (docs/models.md: the evidence)
-  // computed_torque's error dynamics e'' + 2 zeta w e' + w^2 e = 0, w = 2 pi bandwidth, every joint.
-  double bandwidth = 20.0;     // natural frequency [Hz]
-  double damping_ratio = 0.7;  // zeta [-]
+  // The chosen controller; default computed_torque (docs/models.md: the evidence).
+  ControllerKindId type = DefaultType();
+  // Each kind's own parameters, by id (empty: none), read and written in this mapping, after `type`
+  // (computed_torque's error dynamics e'' + 2 zeta w e' + w^2 e = 0, w = 2 pi bandwidth: bandwidth
+  // [Hz] and damping_ratio [-]).
+  std::vector<std::optional<ErasedConfig>> params = DefaultParams();
   double kp_scale = 1.0;   // multiplies the law's stiffness gains (pd_gravity: the profile's; computed_torque: w^2)
   double kd_scale = 1.0;   // multiplies the law's damping gains (pd_gravity: the profile's; computed_torque: 2 zeta w)
   double model_mass_scale = 1.0;  // the controller's model of the link masses (model mismatch)
@@ -41,13 +47,40 @@ struct ControllerScenarioConfig {
 
   template <class Archive>
   void Serialize(Archive* a) {
-    a->Visit("type", &type, kControllerTypeNames);
-    a->Visit("bandwidth", &bandwidth, io::Range::OpenClosed(0.0, 1000.0, "Hz"));
-    a->Visit("damping_ratio", &damping_ratio, io::Range::OpenClosed(0.0, 10.0));
+    a->Visit("type", &type, ControllerRegistry::Global().names());
+    for (auto& p : params)
+      if (p) p->Serialize(a);
     a->Visit("kp_scale", &kp_scale, io::Range::OpenClosed(0.0, 1e6));
     a->Visit("kd_scale", &kd_scale, io::Range::OpenClosed(0.0, 1e6));
     a->Visit("model_mass_scale", &model_mass_scale, io::Range::OpenClosed(0.0, 100.0));
     a->Visit("ik_gain", &ik_gain, io::Range::OpenClosed(0.0, 1e5, "1/s"));
+  }
+
+  const ControllerKind& kind() const { return ControllerRegistry::Global().kind(type); }
+  std::string_view name() const { return kind().name; }
+  const ErasedConfig* kind_params() const {
+    const auto& p = params.at(static_cast<std::size_t>(type));
+    return p ? &*p : nullptr;
+  }
+  // The parameters of the kind `name` as a P (throws std::invalid_argument if it holds none).
+  template <class P>
+  const P& Params(std::string_view name) const {
+    const ControllerKind* k = ControllerRegistry::Global().Find(name);
+    const auto i = k ? static_cast<std::size_t>(k - &ControllerRegistry::Global().kind(ControllerKindId{0})) : params.size();
+    const P* p = i < params.size() && params[i] ? params[i]->get<P>() : nullptr;
+    if (!p) throw std::invalid_argument("controller kind '" + std::string(name) + "' holds no parameters of this type");
+    return *p;
+  }
+
+ private:
+  static ControllerKindId DefaultType() {
+    return *io::ParseChoice(ControllerRegistry::Global().names(), std::string_view("computed_torque"));
+  }
+  static std::vector<std::optional<ErasedConfig>> DefaultParams() {
+    std::vector<std::optional<ErasedConfig>> out;
+    for (std::size_t i = 0; i < ControllerRegistry::Global().size(); ++i)
+      out.push_back(ControllerRegistry::Global().kind(static_cast<ControllerKindId>(i)).params);
+    return out;
   }
 };
 

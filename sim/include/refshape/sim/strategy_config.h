@@ -1,98 +1,115 @@
-// The reaction strategy of a scenario (`strategy:`): its type, parsed once when the scenario is read,
-// and the parameters of every strategy. The reference-level ones are the shaper library's structs
-// (strategy_params.h, reference_shaper.h); float and reflex act at the torque level, in sim/.
-// Every strategy uses the same contact gate |F_i| >= strategy.shaper.fth (eq. 2): one threshold for a
-// fair comparison (docs/law.md).
+// The reaction strategy of a scenario (`strategy:`): the chosen kind, parsed once when the scenario is
+// read, and the parameters of every kind (strategy_registry.h: one descriptor per strategy). The
+// reference-level kinds are the shaper library's (its strategy headers), float and reflex act at
+// the torque level (tick_strategy.h). Every strategy uses the same contact gate |F_i| >=
+// strategy.shaper.fth (eq. 2): one threshold for a fair comparison (docs/law.md).
+//
+// Every kind's block is read, range-checked and written back (the resolved text lists them all),
+// whichever kind is chosen, so that a sweep may vary the parameters of several kinds across its
+// cases; only the chosen kind's parameters make the run.
 #pragma once
 
-#include <array>
+#include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
-#include <utility>
+#include <vector>
 
 #include "refshape/io/range.h"
 #include "refshape/shaper/reference_shaper.h"
-#include "refshape/shaper/strategy_params.h"
+#include "refshape/shaper/shaper_strategy.h"
+#include "refshape/sim/erased_config.h"
+#include "refshape/sim/strategy_registry.h"
+#include "refshape/sim/tick_strategy.h"
 
 namespace refshape::sim {
 
-enum class StrategyType { kShaper, kNone, kStop, kFloat, kReflex, kAdmittance, kImpedance, kRetract };
-
-// The scenario's names, in the order messages list them. The reference-level names are the shaper
-// library's (shaper::StrategyTypeName; a test checks that they agree).
-inline constexpr std::array<std::pair<StrategyType, std::string_view>, 8> kStrategyTypeNames{{
-    {StrategyType::kShaper, "shaper"},
-    {StrategyType::kNone, "none"},
-    {StrategyType::kStop, "stop"},
-    {StrategyType::kFloat, "float"},
-    {StrategyType::kReflex, "reflex"},
-    {StrategyType::kAdmittance, "admittance"},
-    {StrategyType::kImpedance, "impedance"},
-    {StrategyType::kRetract, "retract"},
-}};
-
-constexpr std::string_view StrategyTypeName(StrategyType type) noexcept {
-  return io::ChoiceName<StrategyType>(kStrategyTypeNames, type);
-}
-
-// The shaper library's type of a reference-level strategy; nullopt for float and reflex.
-constexpr std::optional<shaper::StrategyType> ReferenceType(StrategyType type) noexcept {
-  switch (type) {
-    case StrategyType::kShaper: return shaper::StrategyType::kShaper;
-    case StrategyType::kNone: return shaper::StrategyType::kNone;
-    case StrategyType::kStop: return shaper::StrategyType::kStop;
-    case StrategyType::kAdmittance: return shaper::StrategyType::kAdmittance;
-    case StrategyType::kImpedance: return shaper::StrategyType::kImpedance;
-    case StrategyType::kRetract: return shaper::StrategyType::kRetract;
-    case StrategyType::kFloat:
-    case StrategyType::kReflex: return std::nullopt;
-  }
-  return std::nullopt;
-}
-
-// reflex [6]: on detection, gravity compensation plus tau = K_R J^T F (the robot is pushed away by the
-// amplified measured force) for push_time, then the position controller brakes it to rest at the
-// posture it has reached (q_ref = q at that instant).
-struct ReflexConfig {
-  double gain = 2.0;        // K_R [-]: the measured force amplified twice (a pronounced reflex)
-  double push_time = 0.10;  // [s]: about one arm time constant, then brake
-
-  template <class Archive>
-  void Serialize(Archive* a) {
-    a->Visit("gain", &gain, io::Range::Closed(0.0, 100.0));
-    a->Visit("push_time", &push_time, io::Range::Closed(0.0, 10.0, "s"));
-  }
-};
-
 struct StrategyConfig {
-  StrategyType type = StrategyType::kShaper;
-  shaper::ShaperParams shaper;  // shaper.fth is the detection threshold of every strategy
-  shaper::AdmittanceParams admittance;
-  shaper::ImpedanceParams impedance;
-  shaper::RetractParams retract;
-  ReflexConfig reflex;
+  StrategyKindId type = DefaultType();  // the chosen kind (strategy.type); default shaper
+  // The parameters of each kind, by id (empty: the kind has none); see Sync().
+  std::vector<std::optional<ErasedConfig>> params = DefaultParams();
 
   template <class Archive>
   void Serialize(Archive* a) {
-    a->Visit("type", &type, kStrategyTypeNames);
-    a->Visit("shaper", &shaper);
-    a->Visit("admittance", &admittance);
-    a->Visit("impedance", &impedance);
-    a->Visit("retract", &retract);
-    a->Visit("reflex", &reflex);
+    Sync();
+    const StrategyRegistry& registry = StrategyRegistry::Global();
+    a->Visit("type", &type, registry.names());
+    for (StrategyKindId id : registry.block_order())
+      if (auto& p = params[static_cast<std::size_t>(id)]) a->Visit(registry.kind(id).name.c_str(), &*p);
   }
 
-  bool torque_level() const { return !ReferenceType(type).has_value(); }
-  // The reference-level parameters (type and threshold set), for shaper::MakeReferenceStrategy;
-  // only for a reference-level type.
-  shaper::StrategyParams ReferenceParams() const {
-    shaper::StrategyParams p;
-    p.type = ReferenceType(type).value_or(shaper::StrategyType::kNone);
-    p.fth = shaper.fth;
-    p.shaper = shaper;
-    p.admittance = admittance;
-    p.impedance = impedance;
-    p.retract = retract;
+  const StrategyKind& kind() const { return StrategyRegistry::Global().kind(type); }
+  std::string_view name() const { return kind().name; }
+  // The chosen kind by name; throws std::invalid_argument listing the registered names.
+  void SetType(std::string_view name) {
+    const StrategyRegistry& registry = StrategyRegistry::Global();
+    const auto id = io::ParseChoice(registry.names(), name);
+    if (!id)
+      throw std::invalid_argument("strategy.type = " + std::string(name) + " is not a known strategy: must be " +
+                                  io::ChoiceList(registry.names()));
+    type = *id;
+  }
+
+  // The parameters of the kind `name` as a P; throws std::invalid_argument if it holds no P.
+  template <class P>
+  P& Params(std::string_view name) {
+    Sync();
+    return *Checked<P>(params[Index(name)].has_value() ? params[Index(name)]->get<P>() : nullptr, name);
+  }
+  template <class P>
+  const P& Params(std::string_view name) const {
+    const std::size_t i = Index(name);
+    const ErasedConfig* held = i < params.size() && params[i] ? &*params[i] : nullptr;
+    if (!held && StrategyRegistry::Global().kind(static_cast<StrategyKindId>(i)).params)
+      held = &*StrategyRegistry::Global().kind(static_cast<StrategyKindId>(i)).params;
+    return *Checked<const P>(held ? held->get<P>() : nullptr, name);
+  }
+  // The shaper's block: the law's parameters, whose fth is the common detection threshold and
+  // whose delta the latch metrics use, whichever strategy runs.
+  shaper::ShaperParams& shaper() { return Params<shaper::ShaperParams>(shaper::ShaperKind::kName); }
+  const shaper::ShaperParams& shaper() const { return Params<shaper::ShaperParams>(shaper::ShaperKind::kName); }
+
+  // The tick loop's stage of the chosen kind with its parameters (throws std::invalid_argument).
+  std::unique_ptr<TickStrategy> MakeStage(const StrategySetup& setup) const {
+    const std::size_t i = static_cast<std::size_t>(type);
+    const ErasedConfig* held = i < params.size() && params[i] ? &*params[i] : nullptr;
+    return kind().make(setup, held);
+  }
+  // Empty, or the chosen kind's complaint about the control period dt [s].
+  std::string CheckControlPeriod(double dt) const {
+    const StrategyKind& k = kind();
+    if (!k.check_control_period) return {};
+    const std::size_t i = static_cast<std::size_t>(type);
+    if (i < params.size() && params[i]) return k.check_control_period(*params[i], dt);
+    return k.params ? k.check_control_period(*k.params, dt) : std::string();
+  }
+
+  // Adds the default parameters of kinds registered after this config was made.
+  void Sync() {
+    const StrategyRegistry& registry = StrategyRegistry::Global();
+    for (std::size_t i = params.size(); i < registry.size(); ++i)
+      params.push_back(registry.kind(static_cast<StrategyKindId>(i)).params);
+  }
+
+ private:
+  static StrategyKindId DefaultType() {
+    return *io::ParseChoice(StrategyRegistry::Global().names(), shaper::ShaperKind::kName);
+  }
+  static std::vector<std::optional<ErasedConfig>> DefaultParams() {
+    std::vector<std::optional<ErasedConfig>> out;
+    const StrategyRegistry& registry = StrategyRegistry::Global();
+    for (std::size_t i = 0; i < registry.size(); ++i) out.push_back(registry.kind(static_cast<StrategyKindId>(i)).params);
+    return out;
+  }
+  static std::size_t Index(std::string_view name) {
+    const auto id = io::ParseChoice(StrategyRegistry::Global().names(), name);
+    if (!id) throw std::invalid_argument("strategy kind '" + std::string(name) + "' is not registered");
+    return static_cast<std::size_t>(*id);
+  }
+  template <class P>
+  static P* Checked(P* p, std::string_view name) {
+    if (!p) throw std::invalid_argument("strategy kind '" + std::string(name) + "' holds no parameters of this type");
     return p;
   }
 };

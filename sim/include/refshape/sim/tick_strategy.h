@@ -22,9 +22,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
+#include <string_view>
 
+#include "refshape/io/range.h"
 #include "refshape/shaper/contact_detector.h"
 #include "refshape/shaper/reference_strategy.h"
+#include "refshape/shaper/strategy_params.h"
 #include "refshape/sim/embedded_controller.h"
 #include "refshape/sim/robot_model.h"
 
@@ -63,6 +67,17 @@ class TickStrategy {
   TickStrategy() = default;
   TickStrategy(const TickStrategy&) = default;
   TickStrategy& operator=(const TickStrategy&) = default;
+};
+
+// What a strategy's factory may use (strategy_registry.h), set up by the simulation before the run.
+struct StrategySetup {
+  double fth = 0.5;   // the one detection threshold of every strategy [N] (strategy.shaper.fth)
+  double dt = 1e-3;   // the control period [s]
+  // The controller's own model (not owned; it outlives the strategy), the controlled point's link
+  // in it and the point in that link's frame [m].
+  const RobotModel* model = nullptr;
+  int link_index = -1;
+  Eigen::Vector3d p_LP = Eigen::Vector3d::Zero();
 };
 
 // Any shaper::ReferenceStrategy (not owned; it must outlive this).
@@ -116,6 +131,34 @@ class ReflexStrategy final : public TorqueStrategy {
   bool braked_ = false;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_;
   Eigen::VectorXd tau_extra_, q_hold_, zeros_;
+};
+
+// The descriptors of the torque-level strategies (strategy_registry.h "TickLevelKind"): name,
+// parameters (a struct with Serialize, the block strategy.<name>), factory.
+struct FloatKind {
+  static constexpr std::string_view kName = "float";
+  using Params = shaper::NoParams;
+  static std::unique_ptr<TickStrategy> Make(const StrategySetup& setup, const Params& params);
+};
+
+// reflex [6]: on detection, gravity compensation plus tau = K_R J^T F (the robot is pushed away by the
+// amplified measured force) for push_time, then the position controller brakes it to rest at the
+// posture it has reached (q_ref = q at that instant).
+struct ReflexConfig {
+  double gain = 2.0;        // K_R [-]: the measured force amplified twice (a pronounced reflex)
+  double push_time = 0.10;  // [s]: about one arm time constant, then brake
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("gain", &gain, io::Range::Closed(0.0, 100.0));
+    a->Visit("push_time", &push_time, io::Range::Closed(0.0, 10.0, "s"));
+  }
+};
+
+struct ReflexKind {
+  static constexpr std::string_view kName = "reflex";
+  using Params = ReflexConfig;
+  static std::unique_ptr<TickStrategy> Make(const StrategySetup& setup, const Params& params);
 };
 
 }  // namespace refshape::sim
