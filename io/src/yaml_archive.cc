@@ -35,6 +35,56 @@ void YamlReadArchive::VisitPath(const char* key, fs::path* v, std::string_view a
   if (!v->empty()) *v = fs::absolute(*v).lexically_normal();  // an optional path may stay empty
 }
 
+YAML::Node YamlReadArchive::ListNode(const char* key, std::size_t kept, const ListRule& rule,
+                                     std::string_view noun) {
+  const YAML::Node node = map_.Raw(key);
+  if (!node.IsDefined() && kept >= rule.min_size) return node;
+  if (!node.IsDefined() || !node.IsSequence() || node.size() < rule.min_size) {
+    const std::string what = rule.min_size == 0   ? "a " + std::string(noun)
+                             : rule.min_size == 1 ? "a non-empty " + std::string(noun)
+                                                  : "a " + std::string(noun) + " of at least " +
+                                                        std::to_string(rule.min_size) + " entries";
+    throw InputError(map_.Where(key), "key '" + map_.KeyPath(key) + "'", NodeText(node), "is not " + what,
+                     std::string(rule.allowed));
+  }
+  return node;
+}
+
+void YamlReadArchive::Visit(const char* key, std::vector<std::string>* v, const ListRule& rule) {
+  const YAML::Node node = ListNode(key, v->size(), rule, "list of names");
+  if (!node.IsDefined()) return;
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    if (!node[i].IsScalar())
+      throw InputError(map_.Where(key), "key '" + map_.KeyPath(key) + "[" + std::to_string(i) + "]'",
+                       NodeText(node[i]), "is not a name", std::string(rule.element));
+    out.push_back(node[i].Scalar());
+  }
+  *v = std::move(out);
+}
+
+YAML::Node YamlReadArchive::MappingNode(const char* key, std::string_view allowed) {
+  const YAML::Node node = map_.Raw(key);
+  if (!node.IsDefined()) return node;
+  if (node.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  if (!node.IsMap())
+    throw InputError(map_.Where(key), "key '" + map_.KeyPath(key) + "'", NodeText(node), "is not a mapping",
+                     std::string(allowed));
+  return node;
+}
+
+void YamlReadArchive::Visit(const char* key, std::map<std::string, double>* v, const Range& r,
+                            std::string_view allowed) {
+  const YAML::Node node = MappingNode(key, allowed);
+  if (!node.IsDefined()) return;
+  std::map<std::string, double> out;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = NodeText(it->first);
+    out[name] = map_.NumberAt(it->second, map_.KeyPath(key) + "." + name, r);
+  }
+  *v = std::move(out);
+}
+
 std::string YamlReadArchive::ValueText(double v) { return NumberText(v); }
 
 std::string YamlReadArchive::ValueText(const Eigen::Vector3d& v) {

@@ -478,6 +478,12 @@ YamlMap YamlMap::Child(const std::string& key) {
   return child;
 }
 
+YamlMap YamlMap::Nested(const YAML::Node& node, const std::string& key_path) const {
+  YamlMap nested(node, file_, key_path);
+  nested.origins_ = origins_;
+  return nested;
+}
+
 void YamlMap::SetOrigins(std::shared_ptr<const std::map<std::string, std::string>> origins) {
   origins_ = std::move(origins);
 }

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <filesystem>
+#include <map>
 #include <fstream>
 
 #include "refshape/io/yaml_archive.h"
@@ -190,6 +191,163 @@ TEST_F(ConfigArchiveTest, WrittenTextReadsBackToTheSameConfig) {
   EXPECT_FALSE(u.speed.has_value());
   EXPECT_EQ(WriteYamlConfig(u), text);
   EXPECT_NE(WriteYamlConfig(Toy{}).find("per_axis: 5\n"), std::string::npos) << "equal axes: one number";
+}
+
+// Lists of structs, lists of names, mappings and optional sections: one Serialize each, read,
+// checked and written by the same archives.
+struct Stage {
+  std::string name;
+  double band = 0.1;
+  bool quick = false;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("name", &name);
+    a->Visit("band", &band, Range::Closed(0.0, 1.0));
+    a->Visit("quick", &quick);
+  }
+};
+
+struct Plan {
+  std::vector<Stage> stages{Stage{"first", 0.2, false}};
+  std::vector<std::string> joints;
+  std::vector<double> gains{1.0, 2.0};
+  std::map<std::string, double> home;
+  std::map<std::string, Inner> parts;
+  OrderedMap<Inner> ordered;
+  std::optional<Inner> extra;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("stages", &stages, ListRule{1, "[{name: N, band: B}, ...]"});
+    a->Visit("joints", &joints, ListRule{0, "[joint_a, ...]", "a joint name"});
+    a->Visit("gains", &gains, Range::Positive("N/m"));
+    a->Visit("home", &home, Range::Closed(-1.0, 1.0, "rad"), "{joint: angle, ...}");
+    a->Visit("parts", &parts);
+    a->Visit("ordered", &ordered);
+    a->Visit("extra", &extra);
+  }
+};
+
+class ContainerArchiveTest : public ConfigArchiveTest {
+ protected:
+  Plan LoadPlan(const std::string& text, const std::vector<Override>& o = {}) {
+    Plan p;
+    LoadYamlConfig(Write(text), o, &p);
+    return p;
+  }
+  std::string PlanError(const std::string& text, const std::vector<Override>& o = {}) {
+    return ConfigErrorOf([&] { LoadPlan(text, o); });
+  }
+  std::string file() const { return (dir_ / "toy.yaml").string(); }
+};
+
+TEST_F(ContainerArchiveTest, AListOfStructsIsReadEntryByEntryFromDefaults) {
+  const Plan p = LoadPlan("stages:\n  - {name: a, band: 0.5}\n  - name: b\n    quick: true\n");
+  ASSERT_EQ(p.stages.size(), 2u);
+  EXPECT_EQ(p.stages[0].name, "a");
+  EXPECT_EQ(p.stages[0].band, 0.5);
+  EXPECT_FALSE(p.stages[0].quick);
+  EXPECT_EQ(p.stages[1].name, "b");
+  EXPECT_EQ(p.stages[1].band, 0.1);  // the element's own default, not the list default's
+  EXPECT_TRUE(p.stages[1].quick);
+  EXPECT_EQ(LoadPlan("").stages.size(), 1u);  // absent: the default list is kept
+}
+
+TEST_F(ContainerArchiveTest, AListEntrysErrorNamesItsIndexLineValueAndAllowed) {
+  EXPECT_EQ(PlanError("stages:\n  - {name: a}\n  - {name: b}\n  - {name: c,\n     band: 2}\n"),
+            file() + ":5: key 'stages[2].band': value '2' is out of range; allowed: a finite number in [0, 1]");
+  EXPECT_EQ(PlanError("stages:\n  - {name: a}\n  - {name: b, bnd: 1}\n"),
+            file() + ":3: key 'stages[1].bnd' is not a known key; allowed: one of name, band, quick");
+  EXPECT_EQ(PlanError("stages:\n  - {name: a, quick: yes}\n"),
+            file() + ":2: key 'stages[0].quick': value 'yes' is not a boolean; allowed: true or false");
+  EXPECT_EQ(PlanError("stages:\n  - 3\n"),
+            file() + ":2: key 'stages[0]': value '3' is not a mapping; allowed: a mapping of keys to values");
+  EXPECT_EQ(PlanError("stages: []\n"),
+            file() + ":1: key 'stages': value '[]' is not a non-empty list; allowed: [{name: N, band: B}, ...]");
+  EXPECT_EQ(PlanError("stages: {name: a}\n"),
+            file() + ":1: key 'stages': value '{name: a}' is not a non-empty list; allowed: [{name: N, band: B}, ...]");
+  EXPECT_EQ(PlanError("joints: [a, [b]]\n"),
+            file() + ":1: key 'joints[1]': value '[b]' is not a name; allowed: a joint name");
+  EXPECT_EQ(PlanError("gains: [1, -2]\n"),
+            file() + ":1: key 'gains[1]': value '-2' is out of range; allowed: a finite number > 0 (N/m)");
+}
+
+TEST_F(ContainerArchiveTest, MappingsNameEachEntryByItsKey) {
+  const Plan p = LoadPlan("home: {b: 0.5, a: -0.25}\nparts:\n  z: {gain: 4}\n  y: {}\n"
+                          "ordered:\n  z: {gain: 4}\n  y: {gain: 5}\n");
+  EXPECT_EQ(p.home, (std::map<std::string, double>{{"a", -0.25}, {"b", 0.5}}));
+  ASSERT_EQ(p.parts.size(), 2u);
+  EXPECT_EQ(p.parts.at("z").gain, 4.0);
+  EXPECT_EQ(p.parts.at("y").gain, 2.0);  // an entry starts from the struct's defaults
+  ASSERT_EQ(p.ordered.size(), 2u);
+  EXPECT_EQ(p.ordered[0].first, "z");  // the order written
+  EXPECT_EQ(p.ordered[1].first, "y");
+  EXPECT_EQ(p.ordered[1].second.gain, 5.0);
+  EXPECT_TRUE(LoadPlan("home:\n").home.empty());  // null: an empty mapping
+  EXPECT_EQ(PlanError("home:\n  a: 0\n  b: 3\n"),
+            file() + ":3: key 'home.b': value '3' is out of range; allowed: a finite number in [-1, 1] (rad)");
+  EXPECT_EQ(PlanError("home: [1, 2]\n"),
+            file() + ":1: key 'home': value '[1, 2]' is not a mapping; allowed: {joint: angle, ...}");
+  EXPECT_EQ(PlanError("parts:\n  y: {gian: 1}\n"),
+            file() + ":2: key 'parts.y.gian' is not a known key; allowed: one of gain");
+  EXPECT_EQ(PlanError("ordered:\n  a: {gain: 1}\n  b: {gain: 0}\n"),
+            file() + ":3: key 'ordered.b.gain': value '0' is out of range; allowed: a finite number > 0 and <= 10 (N/m)");
+}
+
+TEST_F(ContainerArchiveTest, AnOptionalSectionIsEmptyUnlessGivenAndTakesOverrides) {
+  EXPECT_FALSE(LoadPlan("").extra.has_value());
+  const Plan given = LoadPlan("extra: {gain: 7}\n");
+  ASSERT_TRUE(given.extra.has_value());
+  EXPECT_EQ(given.extra->gain, 7.0);
+  EXPECT_EQ(LoadPlan("extra: {}\n").extra->gain, 2.0);
+  const Plan set = LoadPlan("", {ParseOverride("extra.gain=3")});
+  ASSERT_TRUE(set.extra.has_value());
+  EXPECT_EQ(set.extra->gain, 3.0);
+  EXPECT_EQ(PlanError("", {ParseOverride("extra.gain=30")}),
+            "--set extra.gain: key 'extra.gain': value '30' is out of range; allowed: a finite number > 0 and <= 10 (N/m)");
+  EXPECT_EQ(PlanError("extra: {gain: 1, more: 2}\n"),
+            file() + ":1: key 'extra.more' is not a known key; allowed: one of gain");
+}
+
+TEST_F(ContainerArchiveTest, ValidateNamesTheEntryPath) {
+  Plan p;
+  EXPECT_EQ(ValidateConfig(p), "");
+  p.stages.push_back(Stage{"b", 1.5, false});
+  EXPECT_EQ(ValidateConfig(p, "plan."), "plan.stages[1].band = 1.5 is out of range: must be a finite number in [0, 1]");
+  p = Plan{};
+  p.stages.clear();
+  EXPECT_EQ(ValidateConfig(p),
+            "stages has 0 entries: must be a list of at least 1, [{name: N, band: B}, ...]");
+  p = Plan{};
+  p.home["q1"] = 2.0;
+  EXPECT_EQ(ValidateConfig(p), "home.q1 = 2 is out of range: must be a finite number in [-1, 1] (rad)");
+  p = Plan{};
+  p.parts["x"].gain = -1.0;
+  EXPECT_EQ(ValidateConfig(p), "parts.x.gain = -1 is out of range: must be a finite number > 0 and <= 10 (N/m)");
+  p = Plan{};
+  p.ordered.emplace_back("o", Inner{0.0});
+  EXPECT_EQ(ValidateConfig(p), "ordered.o.gain = 0 is out of range: must be a finite number > 0 and <= 10 (N/m)");
+  p = Plan{};
+  p.extra = Inner{12.0};
+  EXPECT_EQ(ValidateConfig(p), "extra.gain = 12 is out of range: must be a finite number > 0 and <= 10 (N/m)");
+  p = Plan{};
+  p.gains[1] = 0.0;
+  EXPECT_EQ(ValidateConfig(p), "gains[1] = 0 is out of range: must be a finite number > 0 (N/m)");
+}
+
+TEST_F(ContainerArchiveTest, WrittenTextKeepsOrderAndReadsBack) {
+  Plan p = LoadPlan("stages:\n  - {name: a, band: 0.5}\n  - {name: b, quick: true}\njoints: [j1, j2]\n"
+                    "home: {j1: 0.5}\nparts: {x: {gain: 3}}\nordered: {z: {gain: 4}, a: {gain: 5}}\n"
+                    "extra: {gain: 6}\n");
+  const std::string text = WriteYamlConfig(p);
+  EXPECT_LT(text.find("z:"), text.find("a:\n"));  // an ordered mapping is written in its order
+  EXPECT_EQ(WriteYamlConfig(Plan{}).find("extra"), std::string::npos);  // an absent section is not written
+  const Plan back = LoadPlan(text);
+  EXPECT_EQ(WriteYamlConfig(back), text);
+  ASSERT_EQ(back.stages.size(), 2u);
+  EXPECT_TRUE(back.stages[1].quick);
+  EXPECT_EQ(back.joints, (std::vector<std::string>{"j1", "j2"}));
+  EXPECT_EQ(back.ordered[0].first, "z");
+  EXPECT_EQ(back.extra->gain, 6.0);
 }
 
 }  // namespace

@@ -27,22 +27,48 @@
 //   VisitEither(key1, optional<double>*, Range, key2, optional<double>*, Range)
 //                                         exactly one of two keys; giving one replaces the other
 //   VisitPath(key, path*, allowed)        a file, relative to the file that names it
+//   Visit(key, string*)  Visit(key, bool*)  a text value; true or false
+//   Visit(key, vector<double>*, Range)    a list of numbers, each in range
+//   Visit(key, vector<string>*, ListRule) a list of names (ListRule: its least length and description)
+//   Visit(key, vector<Config>*, ListRule) a list of mappings, each read by Config::Serialize (key[i])
+//   Visit(key, map<string, double>*, Range, allowed)
+//                                         a mapping of names to numbers (key.name), each in range
+//   Visit(key, map<string, Config>*)      a mapping of names to configs (key.name); sorted by name
+//   Visit(key, OrderedMap<Config>*)       the same, in the order written (when order matters)
+//   Visit(key, optional<Config>*)         an optional section: absent stays empty, written if present
 //   Require(ok, key, value, problem, allowed)
 //                                         a check across fields, reported at `key`
+// A list or mapping given in a file replaces the whole default; absent, the default is kept.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "refshape/io/number_text.h"
 #include "refshape/io/range.h"
 
 namespace refshape::io {
+
+// A list's least length and its description in messages: `allowed` the whole list (e.g.
+// "[joint_a, joint_b, ...]"), `element` one entry of a list of names (e.g. "a joint name").
+struct ListRule {
+  std::size_t min_size = 0;
+  std::string_view allowed;
+  std::string_view element = "a name";
+};
+
+// A mapping of names to configs kept in the order the file gives them.
+template <class T>
+using OrderedMap = std::vector<std::pair<std::string, T>>;
 
 // Checks a config against its declared ranges; remembers the first failure as one sentence naming
 // the key path, the value and the range, e.g. "shaper.k[1] = -2 is out of range: must be a finite
@@ -101,6 +127,39 @@ class ValidateArchive {
     if (v2->has_value()) Visit(key2, &**v2, r2);
   }
   void VisitPath(const char*, const std::filesystem::path*, std::string_view) {}
+  void Visit(const char*, const std::string*) {}
+  void Visit(const char*, const bool*) {}
+  void Visit(const char* key, const std::vector<std::string>* v, const ListRule& rule) {
+    if (ok() && v->size() < rule.min_size) FailLength(Path(key), v->size(), rule);
+  }
+  template <class T>
+    requires requires(T& t, ValidateArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::vector<T>* v, const ListRule& rule) {
+    if (ok() && v->size() < rule.min_size) FailLength(Path(key), v->size(), rule);
+    for (std::size_t i = 0; ok() && i < v->size(); ++i)
+      Child(Path(key) + "[" + std::to_string(i) + "].", &(*v)[i]);
+  }
+  void Visit(const char* key, const std::map<std::string, double>* v, const Range& r, std::string_view) {
+    for (const auto& [name, x] : *v)
+      if (ok() && !r.Contains(x)) Fail(Path(key) + "." + name, NumberText(x), "is out of range", r.Describe());
+  }
+  template <class T>
+    requires requires(T& t, ValidateArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::map<std::string, T>* v) {
+    for (auto& [name, x] : *v)
+      if (ok()) Child(Path(key) + "." + name + ".", &x);
+  }
+  template <class T>
+    requires requires(T& t, ValidateArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, OrderedMap<T>* v) {
+    for (auto& [name, x] : *v)
+      if (ok()) Child(Path(key) + "." + name + ".", &x);
+  }
+  template <class T>
+    requires requires(T& t, ValidateArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::optional<T>* v) {
+    if (ok() && v->has_value()) Child(Path(key) + ".", &**v);
+  }
   template <class V>
   void Require(bool condition, const char* key, const V& value, std::string_view problem,
                const std::string& allowed) {
@@ -112,6 +171,16 @@ class ValidateArchive {
 
  private:
   std::string Path(const char* key) const { return prefix_ + key; }
+  template <class T>
+  void Child(std::string prefix, T* config) {
+    ValidateArchive child(std::move(prefix));
+    config->Serialize(&child);
+    if (!child.ok()) error_ = child.error_;
+  }
+  void FailLength(const std::string& path, std::size_t size, const ListRule& rule) {
+    error_ = path + " has " + std::to_string(size) + " entries: must be a list of at least " +
+             std::to_string(rule.min_size) + (rule.allowed.empty() ? "" : ", " + std::string(rule.allowed));
+  }
   void Fail(const std::string& path, const std::string& value, std::string_view problem,
             const std::string& allowed) {
     error_ = path + " = " + value + " " + std::string(problem) + ": must be " + allowed;

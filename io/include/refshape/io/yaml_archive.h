@@ -66,6 +66,48 @@ class YamlReadArchive {
   // A file named relative to this YAML file; it must exist. Absent or empty: *v is kept. Either
   // way *v is made absolute and normal (an empty *v stays empty: an optional file).
   void VisitPath(const char* key, std::filesystem::path* v, std::string_view allowed);
+  void Visit(const char* key, std::string* v) { *v = map_.String(key, *v); }
+  void Visit(const char* key, bool* v) { *v = map_.Boolean(key, *v); }
+  void Visit(const char* key, std::vector<double>* v, const Range& r) { *v = map_.NumberList(key, *v, r); }
+  // A list of names, e.g. [a, b]: "key 'k': value '..' is not a non-empty list of names".
+  void Visit(const char* key, std::vector<std::string>* v, const ListRule& rule);
+  // A list of mappings: element i is read at key path `key[i]` (its own unknown keys refused),
+  // starting from a default-constructed element.
+  template <class T>
+    requires requires(T& t, YamlReadArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::vector<T>* v, const ListRule& rule) {
+    const YAML::Node node = ListNode(key, v->size(), rule, "list");
+    if (!node.IsDefined()) return;
+    std::vector<T> out(node.size());
+    for (std::size_t i = 0; i < node.size(); ++i)
+      ReadNested(map_.Nested(node[i], map_.KeyPath(key) + "[" + std::to_string(i) + "]"), &out[i]);
+    *v = std::move(out);
+  }
+  // A mapping of names to numbers: each at key path `key.name`. A null value is an empty mapping.
+  void Visit(const char* key, std::map<std::string, double>* v, const Range& r, std::string_view allowed);
+  template <class T>
+    requires requires(T& t, YamlReadArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::map<std::string, T>* v) {
+    OrderedMap<T> ordered;
+    if (!ReadMapping(key, &ordered)) return;
+    v->clear();
+    for (auto& [name, x] : ordered) (*v)[name] = std::move(x);
+  }
+  template <class T>
+    requires requires(T& t, YamlReadArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, OrderedMap<T>* v) {
+    OrderedMap<T> ordered;
+    if (ReadMapping(key, &ordered)) *v = std::move(ordered);
+  }
+  // An optional section: given (even empty), *v holds it, read over its current value or a
+  // default-constructed one; absent, *v is kept.
+  template <class T>
+    requires requires(T& t, YamlReadArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::optional<T>* v) {
+    if (!map_.Has(key)) return;
+    if (!v->has_value()) v->emplace();
+    ReadNested(map_.Child(key), &**v);
+  }
   // Checked once this mapping has been read (after its unknown keys): reported at `key`.
   template <class V>
   void Require(bool condition, const char* key, const V& value, std::string_view problem,
@@ -79,6 +121,27 @@ class YamlReadArchive {
   YamlMap& map() { return map_; }
 
  private:
+  template <class T>
+  static void ReadNested(YamlMap map, T* config) {
+    YamlReadArchive child(std::move(map));
+    config->Serialize(&child);
+    child.Finish();
+  }
+  // The sequence at `key`, checked against `rule` (`noun` names what it must be), or an undefined
+  // node when the key is absent and the kept value (`kept` entries) is long enough.
+  YAML::Node ListNode(const char* key, std::size_t kept, const ListRule& rule, std::string_view noun);
+  // The mapping at `key` (undefined when absent, empty when null); throws for anything else.
+  YAML::Node MappingNode(const char* key, std::string_view allowed);
+  template <class T>
+  bool ReadMapping(const char* key, OrderedMap<T>* out) {
+    const YAML::Node node = MappingNode(key, "a mapping of names to mappings");
+    if (!node.IsDefined()) return false;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      out->emplace_back(NodeText(it->first), T{});
+      ReadNested(map_.Nested(it->second, map_.KeyPath(key) + "." + out->back().first), &out->back().second);
+    }
+    return true;
+  }
   static std::string ValueText(double v);
   static std::string ValueText(const Eigen::Vector3d& v);
   void Fail(const char* key, const std::string& value, std::string_view problem, const std::string& allowed);
@@ -124,6 +187,41 @@ class YamlWriteArchive {
     }
   }
   void VisitPath(const char* key, std::filesystem::path* v, std::string_view) { node_[key] = v->string(); }
+  void Visit(const char* key, std::string* v) { node_[key] = *v; }
+  void Visit(const char* key, bool* v) { node_[key] = *v; }
+  void Visit(const char* key, std::vector<double>* v, const Range&) { node_[key] = FlowList(*v); }
+  void Visit(const char* key, std::vector<std::string>* v, const ListRule&) { node_[key] = FlowList(*v); }
+  template <class T>
+    requires requires(T& t, YamlWriteArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::vector<T>* v, const ListRule&) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (T& x : *v) list.push_back(Of(&x));
+    node_[key] = list;
+  }
+  void Visit(const char* key, std::map<std::string, double>* v, const Range&, std::string_view) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& [name, x] : *v) map[name] = x;
+    node_[key] = map;
+  }
+  template <class T>
+    requires requires(T& t, YamlWriteArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::map<std::string, T>* v) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (auto& [name, x] : *v) map[name] = Of(&x);
+    node_[key] = map;
+  }
+  template <class T>
+    requires requires(T& t, YamlWriteArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, OrderedMap<T>* v) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (auto& [name, x] : *v) map[name] = Of(&x);
+    node_[key] = map;
+  }
+  template <class T>
+    requires requires(T& t, YamlWriteArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::optional<T>* v) {
+    if (v->has_value()) node_[key] = Of(&**v);
+  }
   template <class V>
   void Require(bool, const char*, const V&, std::string_view, const std::string&) {}
 
@@ -131,6 +229,19 @@ class YamlWriteArchive {
 
  private:
   static YAML::Node Sequence(const Eigen::Vector3d& v);
+  template <class T>
+  static YAML::Node Of(T* config) {
+    YamlWriteArchive child;
+    config->Serialize(&child);
+    return child.node_;
+  }
+  template <class V>
+  static YAML::Node FlowList(const std::vector<V>& v) {
+    YAML::Node s(YAML::NodeType::Sequence);
+    s.SetStyle(YAML::EmitterStyle::Flow);
+    for (const V& x : v) s.push_back(x);
+    return s;
+  }
   YAML::Node node_;
 };
 
@@ -154,12 +265,22 @@ class ExclusiveKeysArchive {
   void Visit(const char*, V*, const R&) {}
   template <class V, class R>
   void VisitPerAxis(const char*, V*, const R&) {}
+  template <class V, class R, class A>
+  void Visit(const char*, V*, const R&, const A&) {}
+  template <class V>
+  void Visit(const char*, V*) {}  // a text, a boolean, a mapping of configs (not reached by --set pairs)
   template <class T>
     requires requires(T& t, ExclusiveKeysArchive* a) { t.Serialize(a); }
   void Visit(const char* key, T* config) {
     ExclusiveKeysArchive child(prefix_ + key + ".");
     config->Serialize(&child);
     partners_.merge(child.partners_);
+  }
+  template <class T>
+    requires requires(T& t, ExclusiveKeysArchive* a) { t.Serialize(a); }
+  void Visit(const char* key, std::optional<T>* config) {
+    T copy = config->value_or(T{});
+    Visit(key, &copy);
   }
   void VisitEither(const char* key1, std::optional<double>*, const Range&, const char* key2,
                    std::optional<double>*, const Range&) {

@@ -71,6 +71,9 @@ class YamlMap {
   std::vector<double> NumberList(const std::string& key, const std::vector<double>& fallback,
                                  const Range& range);
   YamlMap Child(const std::string& key);
+  // A mapping found inside this one's values (a list entry, a mapping's value) at `key_path`, with
+  // this map's file and origins.
+  YamlMap Nested(const YAML::Node& node, const std::string& key_path) const;
   YAML::Node Raw(const std::string& key);  // declares the key; the caller checks the value
 
   // Throws for the first key that was never asked for, listing the known keys.
