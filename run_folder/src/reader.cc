@@ -2,17 +2,20 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/manifest.h"
+#include "refshape/run_folder/metric_fields.h"
 #include "refshape/io/limits.h"
 
 namespace refshape::run_folder {
@@ -277,4 +280,118 @@ RecordedRun LoadRecordedRun(const std::filesystem::path& run_dir) {
   return run;
 }
 
+
+namespace {
+
+// metrics.json -> RunMetrics and RunInfo, field by field from metric_fields.h's list.
+class MetricsJsonReader {
+ public:
+  MetricsJsonReader(YAML::Node root, std::string file) : root_(std::move(root)), file_(std::move(file)) {}
+  template <class M>
+  void Text(const char* name, const char*, const char*, M member) { out.info.*member = Scalar(root_, name, name); }
+  template <class M>
+  void Seed(const char* name, const char*, const char*, M member) {
+    const std::string text = Scalar(root_, name, name);
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size())
+      Bad(root_[name], name, "is not a seed", "a whole number in [0, 2^64 - 1]");
+    out.info.*member = v;
+  }
+  template <class M>
+  void Number(const char* name, const char*, const char*, const char*, M member) {
+    out.metrics.*member = NumberAt(root_, name, name);
+  }
+  template <class M>
+  void Count(const char* name, const char*, const char*, const char*, M member) {
+    const std::optional<long> v = io::ParseWholeNumber(Scalar(root_, name, name));
+    if (!v) Bad(root_[name], name, "is not a whole number", "a whole number");
+    out.metrics.*member = static_cast<int>(*v);
+  }
+  template <class M>
+  void Force(const char* key, const char*, const char*, M member) {
+    RunMetrics::PeakForce& p = out.metrics.*member;
+    const std::string name = std::string("peak_force_") + key;
+    p.norm = NumberAt(root_, name, name);
+    const YAML::Node axis = root_[name + "_axis"];
+    if (!axis.IsSequence() || axis.size() != 3) Bad(axis, name + "_axis", "is not a list of 3 numbers", "[x, y, z]");
+    for (int i = 0; i < 3; ++i) p.axis[i] = Number(axis[static_cast<std::size_t>(i)], name + "_axis");
+  }
+  template <class M>
+  void Iso15066(M member, const IsoTextField& region, const IsoTextField& contact, const IsoPhaseField& first,
+                const IsoPhaseField& second, const IsoTextField& pass) {
+    Iso15066Result& r = out.metrics.*member;
+    const YAML::Node iso = root_["iso15066"];
+    if (!iso.IsMap()) Bad(iso, "iso15066", "is not an object", "{\"region\": ..., ...}");
+    r.region = Scalar(iso, region.name, std::string("iso15066.") + region.name);
+    r.contact = Scalar(iso, contact.name, std::string("iso15066.") + contact.name);
+    for (const IsoPhaseField* f : {&first, &second}) {
+      Iso15066Phase& p = r.*(f->member);
+      const std::string k = f->key, at = "iso15066." + k;
+      p.force = NumberAt(iso, k + "_force", at + "_force");
+      p.force_limit = NumberAt(iso, k + "_force_limit", at + "_force_limit");
+      p.pressure = NumberAt(iso, k + "_pressure", at + "_pressure");
+      p.pressure_limit = NumberAt(iso, k + "_pressure_limit", at + "_pressure_limit");
+    }
+    const std::string text = Scalar(iso, pass.name, std::string("iso15066.") + pass.name, true);
+    if (text == "true" || text == "false") {
+      r.pass = text == "true";
+    } else if (text.empty()) {
+      r.pass.reset();
+    } else {
+      Bad(iso[pass.name], std::string("iso15066.") + pass.name, "is not a boolean", "true, false or null");
+    }
+  }
+  template <class M>
+  void Timing(const char* name, const char*, const char*, const char*, M member, const char*) {
+    const double v = NumberAt(root_, name, name);
+    out.info.*member = std::isfinite(v) ? v : 0.0;
+  }
+  void RealTimeFactor(const char*, const char*, const char*, const char*) {}
+
+  MetricsFile out;
+
+ private:
+  [[noreturn]] void Bad(const YAML::Node& node, const std::string& key, const std::string& problem,
+                        const std::string& allowed) const {
+    throw io::InputError({file_, io::NodeLine(node)}, "key '" + key + "'",
+                         node.IsDefined() ? io::NodeText(node) : "(absent)", problem, allowed);
+  }
+  // The text of object[key]; null reads as "" when `nullable`.
+  std::string Scalar(const YAML::Node& object, const std::string& key, const std::string& path,
+                     bool nullable = false) const {
+    const YAML::Node v = object[key];
+    if (nullable && v.IsNull()) return "";
+    if (!v.IsScalar()) Bad(v, path, "is not a value", "what refshape's metrics.json writer writes");
+    return v.Scalar();
+  }
+  double Number(const YAML::Node& v, const std::string& path) const {
+    if (v.IsNull()) return std::numeric_limits<double>::quiet_NaN();
+    if (!v.IsScalar()) Bad(v, path, "is not a number", "a number or null");
+    const std::optional<double> x = io::ParseFiniteNumber(v.Scalar());
+    if (!x) Bad(v, path, "is not a number", "a number or null");
+    return *x;
+  }
+  double NumberAt(const YAML::Node& object, const std::string& key, const std::string& path) const {
+    const YAML::Node v = object[key];
+    if (!v.IsDefined()) Bad(v, path, "is missing", "every field the writer writes");
+    return Number(v, path);
+  }
+  YAML::Node root_;
+  std::string file_;
+};
+
+}  // namespace
+
+MetricsFile ReadMetricsJson(const std::filesystem::path& metrics_json) {
+  const YAML::Node root = io::LoadYamlFile(metrics_json);
+  if (!root.IsMap())
+    throw io::InputError({metrics_json.string(), 1}, "document", io::NodeText(root), "is not a JSON object",
+                         "metrics.json as refshape writes it");
+  MetricsJsonReader reader(root, metrics_json.string());
+  VisitMetricFields(reader);
+  return reader.out;
+}
+
 }  // namespace refshape::run_folder
+

@@ -8,6 +8,7 @@
 
 #include "refshape/io/input_error.h"
 #include "refshape/run_folder/manifest.h"
+#include "refshape/run_folder/metric_fields.h"
 
 namespace refshape::run_folder {
 namespace fs = std::filesystem;
@@ -56,117 +57,63 @@ constexpr ColumnGroup kGroups[] = {
 
 constexpr const char* kAxes[] = {"_x", "_y", "_z"};
 
-// Metrics as metrics.json holds them, flattened as summary.csv flattens them, in file order
-// (definitions: metrics.h and docs/law.md "Metrics"). Forces are those BY the environment ON the
-// robot; "measured" is what the sensor model reports (the sum over the fingertip sensors), "true"
-// is the simulator's contact force, on the sensor links or on the whole robot (any link). The
-// contact normal n points into the obstacle: a displacement along it is positive when the point
-// moves into the obstacle (a push) and negative when it backs off (a yield).
-#define REFSHAPE_FORCE_METRICS(key, what, where)                                                 \
-  {"peak_force_" key, "N", "peak " what " |F|", "max over the run of |F|, F the " what " " where}, \
-  {"peak_force_" key "_axis_x", "N", "peak " what " |F_x|", "max over the run of |F_x| of the " what " " where}, \
-  {"peak_force_" key "_axis_y", "N", "peak " what " |F_y|", "max over the run of |F_y| of the " what " " where}, \
-  {"peak_force_" key "_axis_z", "N", "peak " what " |F_z|", "max over the run of |F_z| of the " what " " where}, \
-  {"peak_force_" key "_any_axis", "N", "peak " what ", any axis",                                 \
-   "max over the run and the world axes of |F_i| of the " what " " where ": the paper's force \"in any direction\" read as the largest single axis"}
-#define REFSHAPE_ISO_PHASE(key, phase)                                                            \
-  {"iso15066." key "_force", "N", "ISO/TS 15066 " phase " force",                                 \
-   "max |F| of the true force on the whole robot over the " phase " phase of the contact (null without one)"}, \
-  {"iso15066." key "_force_limit", "N", "ISO/TS 15066 " phase " force limit",                     \
-   "the body region's " phase " force limit (ISO/TS 15066 Annex A)"},                              \
-  {"iso15066." key "_force_margin", "1", "ISO/TS 15066 " phase " force margin",                   \
-   "1 - " key "_force / " key "_force_limit (negative: over the limit)"},                          \
-  {"iso15066." key "_pressure", "Pa", "ISO/TS 15066 " phase " pressure",                          \
-   "the Hertz peak pressure 3 |F| / (2 pi R delta) of the sensor dome (radius R, indentation delta = penetration, F the true force on the sensor links) at the largest |F| of the " phase " phase"}, \
-  {"iso15066." key "_pressure_limit", "Pa", "ISO/TS 15066 " phase " pressure limit",              \
-   "the body region's " phase " pressure limit (ISO/TS 15066 Annex A, the region's lowest)"},      \
-  {"iso15066." key "_pressure_margin", "1", "ISO/TS 15066 " phase " pressure margin",             \
-   "1 - " key "_pressure / " key "_pressure_limit (negative: over the limit)"}
-constexpr MetricInfo kMetrics[] = {
-    {"status", "", "status", "ok, or diverged: <reason>"},
-    {"strategy", "", "strategy", "the strategy's type"},
-    {"seed", "", "seed", "the run's random seed"},
-    {"t_contact", "s", "first touch", "first tick with any robot-obstacle contact"},
-    {"t_detect", "s", "detection", "first tick at which the strategy detected the contact"},
-    {"detection_delay", "s", "detection delay", "t_detect - t_contact"},
-    REFSHAPE_FORCE_METRICS("measured", "measured force", "(the sum over the fingertip sensors of the sensor model's output)"),
-    REFSHAPE_FORCE_METRICS("true_sensors", "true force on the sensors", "(the contact force on the sensor links)"),
-    REFSHAPE_FORCE_METRICS("true_robot", "true force on the robot", "(the obstacle's contact force on the whole robot, any link)"),
-    {"impulse", "N·s", "impulse on the robot", "integral over the run of |F| dt, F the true force on the whole robot"},
-    {"contact_duration", "s", "contact duration", "total time in contact"},
-    {"contact_episodes", "1", "contact episodes", "contact episodes (a new one after >= 20 ms without contact)"},
-    {"recontacts", "1", "re-contacts", "contact_episodes - 1"},
-    {"disp_3d_from_detect", "m", "displacement 3-D from detection",
-     "max over t >= t_detect of |s(t) - s(t_detect)|, s the actual controlled point (a distance: no sign)"},
-    {"disp_normal_from_detect", "m", "displacement along the normal from detection",
-     "the extreme over t >= t_detect of (s(t) - s(t_detect)) . n, n the unit contact normal at first touch "
-     "into the obstacle: the signed value of largest magnitude (+ into the obstacle, - backing off)"},
-    {"disp_normal_from_touch", "m", "displacement along the normal from first touch",
-     "the extreme over t >= t_contact of (s(t) - s(t_contact)) . n, signed as disp_normal_from_detect"},
-    {"disp_lateral_from_detect", "m", "sideways deviation from detection",
-     "max over t >= t_detect of the part of s(t) - s(t_detect) perpendicular to n (a distance: no sign)"},
-    {"rest_displacement", "m", "rest displacement from detection", "|s(end) - s(t_detect)|"},
-    {"penetration_max", "m", "max penetration", "deepest robot-obstacle penetration"},
-    {"tissue_depth_max", "m", "max tissue depth",
-     "deepest indentation of the forearm's soft tissue (its part of the penetration; 0 for another obstacle)"},
-    {"dome_compression_max", "m", "max dome compression",
-     "largest compression of the robot's compliant layer, the sensor dome (its part of the penetration, "
-     "at most the dome's height)"},
-    {"retraction_max", "m", "max retraction from detection",
-     "max over t >= t_detect of (s(t_detect) - s(t)) . n: how far the point backed off along the normal (>= 0)"},
-    {"time_to_rest", "s", "time to rest", "from t_detect until |s'| < 1 mm/s for the rest of the run"},
-    {"tracking_rms_before_contact", "m", "tracking RMS before contact", "RMS of |s - sn| before t_contact"},
-    {"ref_jump_switch", "m/s", "reference velocity jump at the switch",
-     "max |sd'(i) - sd'(i-1)| (sd' by backward differences) over the three ticks from the detection on: "
-     "the C1 property of Corollary 1: it vanishes with dt for the shaper, it is the full step for a reaction switched in at once"},
-    {"ref_jump_after_switch", "m/s", "reference velocity jump after the switch",
-     "the same over every later tick: jumps caused by steps of the force after the switch"},
-    {"impact_velocity", "m/s", "impact velocity",
-     "relative approach speed of the controlled point and the obstacle along the contact normal at first "
-     "touch: -(s'(i_c) - v_obstacle(i_c)) . n, n the first contact normal (into the robot); > 0 approaching"},
-    {"latch_progress_max", "1", "latch progress",
-     "min(1, max over t >= t_detect of max_j z_j / delta), z the shaper's latch variable (eq. 5): 1 once the latch "
-     "is complete (If = 1); null for a strategy without a latch"},
-    {"latch_time", "s", "latch completion time",
-     "from t_detect until max_j z_j >= delta (the switch complete on the latch's leading axis); null if it never completes"},
-    {"latch_stall_time", "s", "latch stall time",
-     "time after t_detect during which the latch was incomplete and stopped (z unchanged: the measured force below "
-     "fth on its leading axis), until it completes"},
-    {"latch_stalled", "1", "latch stalled",
-     "1 if the latch stopped before completing (latch_stall_time > 0), else 0: the nominal reference then keeps "
-     "weight 1 - If(z) > 0 with no force to latch on"},
-    {"yield_after_detect", "m", "yield along the force after detection",
-     "max over t >= t_detect of the distance the point moved back along -n (along the force) from the deepest point "
-     "it had reached since t_detect"},
-    {"creep_after_detect", "m", "creep into the obstacle after detection",
-     "the sum over the ticks after t_detect at which the gate is closed (|F_i| < fth on every axis of the measured "
-     "force) of the reference sd's advance along n into the obstacle (positive parts only): the nominal's pull of a "
-     "stalled latch, 0 once If = 1"},
-    {"disp_after_release", "m", "travel after the release",
-     "max over t >= t_release of |s(t) - s(t_release)|, t_release the first tick after which the measured force "
-     "stays below fth on every axis (null: it is at or above fth at the end of the run)"},
-    {"ref_jump_latch", "m/s", "reference velocity jump while latching",
-     "max |sd'(i) - sd'(i-1)| over the ticks after the switch's three (ref_jump_switch) up to the three that see "
-     "the latch's completion (or the run's end): the C1 property with the latch under way, its completion included"},
-    {"ref_jump_transition", "m/s", "reference velocity jump over the transition",
-     "max |sd'(i) - sd'(i-1)| from the detection until three ticks after the latch's completion (or the run's end): "
-     "the whole transition from sn to sd of Corollary 1 (the largest of ref_jump_switch and ref_jump_latch)"},
-    {"latch_term_jump", "m/s", "latch-term velocity jump",
-     "the maximum of ref_jump_latch for the latch term If'(z) z' (x - sn) of sd' alone, (If(i) - If(i-1)) (x(i-1) - sn(i-1)) / dt: "
-     "a jump of z' (a force sample crossing fth) times the gap x - sn that grew while the latch was stopped"},
-    {"iso15066.region", "", "ISO/TS 15066 body region", "the body region of the obstacle (none: not a human body region)"},
-    {"iso15066.contact", "", "ISO/TS 15066 contact type",
-     "transient (not clamped, every episode within the transient duration), quasi_static (clamped, or an episode "
-     "longer than that), or none"},
-    REFSHAPE_ISO_PHASE("transient", "transient"),
-    REFSHAPE_ISO_PHASE("quasi_static", "quasi-static"),
-    {"iso15066.pass", "1", "ISO/TS 15066 pass", "1 if every force and pressure checked is within its limit, 0 if one is over; n/a (null) when nothing was checked: no body region (wood) or no contact"},
-    {"simulated_time", "s", "simulated time", "simulated time of the run"},
-    {"wall_time", "s", "wall time", "wall-clock time of the run"},
-    {"real_time_factor", "1", "real-time factor", "simulated_time / wall_time"},
+// Metrics as metrics.json holds them, flattened as summary.csv flattens them, in file order: the
+// texts of metric_fields.h's one list (definitions: metrics.h and docs/law.md "Metrics").
+class SchemaTableVisitor {
+ public:
+  template <class M>
+  void Text(const char* name, const char* label, const char* meaning, M) { Add({name, "", label, meaning}); }
+  template <class M>
+  void Seed(const char* name, const char* label, const char* meaning, M) { Add({name, "", label, meaning}); }
+  template <class M>
+  void Number(const char* name, const char* unit, const char* label, const char* meaning, M) {
+    Add({name, unit, label, meaning});
+  }
+  template <class M>
+  void Count(const char* name, const char* unit, const char* label, const char* meaning, M) {
+    Add({name, unit, label, meaning});
+  }
+  template <class M>
+  void Force(const char* key, const char* what, const char* where, M) {
+    for (MetricText& t : ForceFieldTexts(key, what, where)) Add(std::move(t));
+  }
+  template <class M>
+  void Iso15066(M, const IsoTextField& region, const IsoTextField& contact, const IsoPhaseField& first,
+                const IsoPhaseField& second, const IsoTextField& pass) {
+    for (const IsoTextField* f : {&region, &contact}) Add({std::string("iso15066.") + f->name, f->unit, f->label, f->meaning});
+    for (const IsoPhaseField* p : {&first, &second})
+      for (MetricText& t : IsoPhaseFieldTexts(p->key, p->phase)) Add(std::move(t));
+    Add({std::string("iso15066.") + pass.name, pass.unit, pass.label, pass.meaning});
+  }
+  template <class M>
+  void Timing(const char* name, const char* unit, const char* label, const char* meaning, M, const char*) {
+    Add({name, unit, label, meaning});
+  }
+  void RealTimeFactor(const char* name, const char* unit, const char* label, const char* meaning) {
+    Add({name, unit, label, meaning});
+  }
+  std::vector<MetricText> texts;
+
+ private:
+  void Add(MetricText t) { texts.push_back(std::move(t)); }
 };
-#undef REFSHAPE_FORCE_METRICS
-#undef REFSHAPE_ISO_PHASE
+
+// The table, built once: its texts and the views into them that MetricSchema() hands out.
+struct MetricTable {
+  std::vector<MetricText> texts;
+  std::vector<MetricInfo> infos;
+};
+const MetricTable& TheMetricTable() {
+  static const MetricTable table = [] {
+    SchemaTableVisitor v;
+    VisitMetricFields(v);
+    MetricTable t;
+    t.texts = std::move(v.texts);
+    for (const MetricText& m : t.texts) t.infos.push_back({m.name, m.unit, m.label, m.meaning});
+    return t;
+  }();
+  return table;
+}
 
 std::string JsonField(const char* key, std::string_view value) {
   return std::string("\"") + key + "\": " + JsonString(std::string(value));
@@ -313,10 +260,10 @@ std::vector<Column> LoadColumns(const fs::path& run_dir) {
   return out;
 }
 
-std::span<const MetricInfo> MetricSchema() { return kMetrics; }
+std::span<const MetricInfo> MetricSchema() { return TheMetricTable().infos; }
 
 const MetricInfo* FindMetric(std::string_view name) {
-  for (const MetricInfo& m : kMetrics)
+  for (const MetricInfo& m : MetricSchema())
     if (m.name == name) return &m;
   return nullptr;
 }
@@ -331,8 +278,9 @@ std::string MetricLabel(std::string_view name) {
 
 std::string MetricSchemaJson() {
   std::string out = "{\n  \"format\": \"refshape-metrics-schema-1\",\n  \"metrics\": [";
-  for (std::size_t i = 0; i < std::size(kMetrics); ++i) {
-    const MetricInfo& m = kMetrics[i];
+  const std::span<const MetricInfo> metrics = MetricSchema();
+  for (std::size_t i = 0; i < metrics.size(); ++i) {
+    const MetricInfo& m = metrics[i];
     out += std::string(i ? "," : "") + "\n    {" + JsonField("name", m.name) + ", " + JsonField("unit", m.unit) +
            ", " + JsonField("label", m.label) + ", " + JsonField("meaning", m.meaning) + "}";
   }
@@ -346,7 +294,7 @@ std::string MetricSchemaMarkdown() {
     for (char ch : s) c += ch == '|' ? std::string("\\|") : std::string(1, ch);
     return c;
   };
-  for (const MetricInfo& m : kMetrics)
+  for (const MetricInfo& m : MetricSchema())
     out += "| `" + std::string(m.name) + "` | " + (m.unit.empty() ? "-" : std::string(m.unit)) + " | " +
            cell(m.label) + " | " + cell(m.meaning) + " |\n";
   return out;

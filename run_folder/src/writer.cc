@@ -1,5 +1,7 @@
 #include "refshape/run_folder/writer.h"
 
+#include "refshape/run_folder/metric_fields.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -276,80 +278,75 @@ std::string SceneYaml(const Scene& scene) {
   return out;
 }
 
-std::string MetricsJson(const RunMetrics& m, const RunInfo& info) {
-  std::ostringstream os;
-  auto field = [&](const char* name, const std::string& value, bool last = false) {
-    os << "  \"" << name << "\": " << value << (last ? "\n" : ",\n");
-  };
-  os << "{\n";
-  field("status", JsonString(info.status));
-  field("strategy", JsonString(info.strategy));
-  field("seed", std::to_string(info.seed));
-  field("t_contact", Num(m.t_contact));
-  field("t_detect", Num(m.t_detect));
-  field("detection_delay", Num(m.detection_delay));
-  // In the order of schema.h's MetricSchema() (a test checks that every name is there).
-  auto vec = [&](const Eigen::Vector3d& v) {
-    std::string out = "[";
-    out.append(Num(v.x())).append(", ").append(Num(v.y())).append(", ").append(Num(v.z())).append("]");
-    return out;
-  };
-  for (const auto& [key, p] : {std::pair<const char*, const RunMetrics::PeakForce*>{"measured", &m.measured},
-                               {"true_sensors", &m.true_sensors},
-                               {"true_robot", &m.true_robot}}) {
+namespace {
+
+// metrics.json from metric_fields.h's list: one line per field, in its order.
+class MetricsJsonVisitor {
+ public:
+  MetricsJsonVisitor(const RunMetrics& m, const RunInfo& info) : m_(m), info_(info) {}
+  template <class M>
+  void Text(const char* name, const char*, const char*, M member) { Field(name, JsonString(info_.*member)); }
+  template <class M>
+  void Seed(const char* name, const char*, const char*, M member) { Field(name, std::to_string(info_.*member)); }
+  template <class M>
+  void Number(const char* name, const char*, const char*, const char*, M member) { Field(name, Num(m_.*member)); }
+  template <class M>
+  void Count(const char* name, const char*, const char*, const char*, M member) {
+    Field(name, std::to_string(m_.*member));
+  }
+  template <class M>
+  void Force(const char* key, const char*, const char*, M member) {
+    const RunMetrics::PeakForce& p = m_.*member;
     const std::string name = std::string("peak_force_") + key;
-    field(name.c_str(), Num(p->norm));
-    field((name + "_axis").c_str(), vec(p->axis));
-    field((name + "_any_axis").c_str(), Num(p->AnyAxis()));
+    Field(name, Num(p.norm));
+    std::string axis = "[";
+    axis.append(Num(p.axis.x())).append(", ").append(Num(p.axis.y())).append(", ").append(Num(p.axis.z())).append("]");
+    Field(name + "_axis", axis);
+    Field(name + "_any_axis", Num(p.AnyAxis()));
   }
-  field("impulse", Num(m.impulse));
-  field("contact_duration", Num(m.contact_duration));
-  field("contact_episodes", std::to_string(m.contact_episodes));
-  field("recontacts", std::to_string(m.recontacts));
-  field("disp_3d_from_detect", Num(m.disp_3d_from_detect));
-  field("disp_normal_from_detect", Num(m.disp_normal_from_detect));
-  field("disp_normal_from_touch", Num(m.disp_normal_from_touch));
-  field("disp_lateral_from_detect", Num(m.disp_lateral_from_detect));
-  field("rest_displacement", Num(m.rest_displacement));
-  field("penetration_max", Num(m.penetration_max));
-  field("tissue_depth_max", Num(m.tissue_depth_max));
-  field("dome_compression_max", Num(m.dome_compression_max));
-  field("retraction_max", Num(m.retraction_max));
-  field("time_to_rest", Num(m.time_to_rest));
-  field("tracking_rms_before_contact", Num(m.tracking_rms_before_contact));
-  field("ref_jump_switch", Num(m.ref_jump_switch));
-  field("ref_jump_after_switch", Num(m.ref_jump_after_switch));
-  field("impact_velocity", Num(m.impact_velocity));
-  field("latch_progress_max", Num(m.latch_progress_max));
-  field("latch_time", Num(m.latch_time));
-  field("latch_stall_time", Num(m.latch_stall_time));
-  field("latch_stalled", Num(m.latch_stalled));
-  field("yield_after_detect", Num(m.yield_after_detect));
-  field("creep_after_detect", Num(m.creep_after_detect));
-  field("disp_after_release", Num(m.disp_after_release));
-  field("ref_jump_latch", Num(m.ref_jump_latch));
-  field("ref_jump_transition", Num(m.ref_jump_transition));
-  field("latch_term_jump", Num(m.latch_term_jump));
-  std::string iso = "{\"region\": " + JsonString(m.iso15066.region) +
-                    ", \"contact\": " + JsonString(m.iso15066.contact);
-  for (const auto& [key, p] : {std::pair<const char*, const Iso15066Phase*>{"transient", &m.iso15066.transient},
-                               {"quasi_static", &m.iso15066.quasi_static}}) {
-    const std::string k = std::string(", \"") + key;
-    iso += k + "_force\": " + Num(p->force) + k + "_force_limit\": " + Num(p->force_limit) + k +
-           "_force_margin\": " + Num(p->ForceMargin()) + k + "_pressure\": " + Num(p->pressure) + k +
-           "_pressure_limit\": " + Num(p->pressure_limit) + k + "_pressure_margin\": " + Num(p->PressureMargin());
+  template <class M>
+  void Iso15066(M member, const IsoTextField& region, const IsoTextField& contact, const IsoPhaseField& first,
+                const IsoPhaseField& second, const IsoTextField& pass) {
+    const Iso15066Result& r = m_.*member;
+    std::string iso = std::string("{\"") + region.name + "\": " + JsonString(r.region) + ", \"" + contact.name +
+                      "\": " + JsonString(r.contact);
+    for (const IsoPhaseField* f : {&first, &second}) {
+      const Iso15066Phase& p = r.*(f->member);
+      const std::string k = std::string(", \"") + f->key;
+      iso += k + "_force\": " + Num(p.force) + k + "_force_limit\": " + Num(p.force_limit) + k +
+             "_force_margin\": " + Num(p.ForceMargin()) + k + "_pressure\": " + Num(p.pressure) + k +
+             "_pressure_limit\": " + Num(p.pressure_limit) + k + "_pressure_margin\": " + Num(p.PressureMargin());
+    }
+    Field("iso15066", iso + ", \"" + pass.name + "\": " + (!r.pass ? "null" : *r.pass ? "true" : "false") + "}");
   }
-  field("iso15066", iso + ", \"pass\": " +
-                        (!m.iso15066.pass ? "null" : *m.iso15066.pass ? "true" : "false") + "}");
-  field("simulated_time", Num(info.simulated_time));
-  field("wall_time", Num(info.wall_time, "%.6g"));
-  field("real_time_factor",
-        Num(info.wall_time > 0 ? info.simulated_time / info.wall_time
-                                     : std::numeric_limits<double>::quiet_NaN(),
-            "%.6g"),
-        true);
-  os << "}\n";
-  return os.str();
+  template <class M>
+  void Timing(const char* name, const char*, const char*, const char*, M member, const char* format) {
+    Field(name, Num(info_.*member, format));
+  }
+  void RealTimeFactor(const char* name, const char*, const char*, const char*) {
+    Field(name, Num(info_.wall_time > 0 ? info_.simulated_time / info_.wall_time
+                                        : std::numeric_limits<double>::quiet_NaN(),
+                    "%.6g"));
+  }
+  std::string Json() const { return os_.str() + "\n}\n"; }
+
+ private:
+  void Field(const std::string& name, const std::string& value) {
+    os_ << (first_ ? "{\n" : ",\n") << "  \"" << name << "\": " << value;
+    first_ = false;
+  }
+  const RunMetrics& m_;
+  const RunInfo& info_;
+  std::ostringstream os_;
+  bool first_ = true;
+};
+
+}  // namespace
+
+std::string MetricsJson(const RunMetrics& m, const RunInfo& info) {
+  MetricsJsonVisitor v(m, info);
+  VisitMetricFields(v);
+  return v.Json();
 }
 
 void WriteTimeseriesCsv(std::ostream& os, const RunRecord& r, int decimation) {

@@ -242,6 +242,63 @@ TEST_F(SchemaTest, AColumnsJsonThatDoesNotMatchTheHeaderIsAnError) {
 namespace refshape::run_folder {
 namespace {
 
+// metrics.json is written and read through one field list (metric_fields.h): what the reader gets
+// back writes the same bytes, every field with its value (null as NaN, ISO's pass as n/a).
+TEST(MetricFields, MetricsJsonReadsBackToTheSameBytes) {
+  RunMetrics m{};
+  m.t_contact = 0.5;
+  m.t_detect = 0.5125;
+  m.detection_delay = std::nan("");
+  m.measured.norm = 1.25;
+  m.measured.axis = Eigen::Vector3d(0.1, -0.0, 1.0 / 3.0);
+  m.true_robot.axis = Eigen::Vector3d(2, 3, 1);
+  m.contact_episodes = 2;
+  m.recontacts = 1;
+  m.latch_term_jump = 1e-300;
+  m.iso15066.region = "lower_arm";
+  m.iso15066.contact = "transient";
+  m.iso15066.transient = {12.5, 320, 9e5, 3.6e6};
+  m.iso15066.quasi_static = {std::nan(""), 160, std::nan(""), 1.8e6};
+  m.iso15066.pass = true;
+  RunInfo info;
+  info.status = "diverged: joint \"lwr_a1\" speed";
+  info.strategy = "shaper";
+  info.seed = 18446744073709551615ull;
+  info.simulated_time = 2.6;
+  info.wall_time = 0.5;
+  const std::string text = MetricsJson(m, info);
+  const fs::path dir = fs::temp_directory_path() / ("refshape_metric_fields_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "metrics.json") << text;
+  const MetricsFile back = ReadMetricsJson(dir / "metrics.json");
+  EXPECT_EQ(MetricsJson(back.metrics, back.info), text);
+  EXPECT_EQ(back.info.seed, info.seed);
+  EXPECT_EQ(back.info.status, info.status);
+  EXPECT_EQ(back.metrics.measured.axis, m.measured.axis);
+  EXPECT_TRUE(std::isnan(back.metrics.detection_delay));
+  EXPECT_EQ(back.metrics.contact_episodes, 2);
+  EXPECT_EQ(back.metrics.iso15066.transient.pressure, 9e5);
+  EXPECT_TRUE(std::isnan(back.metrics.iso15066.quasi_static.force));
+  ASSERT_TRUE(back.metrics.iso15066.pass.has_value());
+  EXPECT_TRUE(*back.metrics.iso15066.pass);
+  m.iso15066.pass.reset();
+  std::ofstream(dir / "metrics.json") << MetricsJson(m, info);
+  EXPECT_FALSE(ReadMetricsJson(dir / "metrics.json").metrics.iso15066.pass.has_value());
+  // Not what the writer writes: the file, the line and the field.
+  std::string bad = text;
+  bad.replace(bad.find("\"recontacts\": 1"), 15, "\"recontacts\": 1.5");
+  std::ofstream(dir / "metrics.json") << bad;
+  try {
+    ReadMetricsJson(dir / "metrics.json");
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.json:" ), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("key 'recontacts': value '1.5' is not a whole number"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(MetricSchemaTable, TheReadmeTableIsTheSchemaAndMetricsJsonFollowsItsOrder) {
   // run_folder/README.md documents the metrics once; its table must be exactly the C++ schema's.
   const std::string readme = SchemaSlurp(fs::path(REFSHAPE_SOURCE_DIR) / "run_folder" / "README.md");

@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "refshape/run_folder/metrics.h"
 #include "refshape/run_folder/scene.h"
+#include "refshape/run_folder/writer.h"
 
 namespace refshape::run_folder {
 
@@ -54,5 +56,16 @@ PoseTrack LoadPoseTrack(const std::filesystem::path& poses_bin, int expected_bod
                         std::vector<std::string>* warnings);
 OverlaySeries LoadOverlaySeries(const std::filesystem::path& timeseries_csv);
 RecordedRun LoadRecordedRun(const std::filesystem::path& run_dir);
+
+// A run's metrics.json read back into the structs it was written from, through the same field list
+// (metric_fields.h): null is NaN, the ISO/TS 15066 `pass` null is n/a; what metrics.json derives
+// (the any-axis peaks, the margins, the real-time factor) is recomputed, not read. Writing the result
+// with MetricsJson gives the file's bytes again. Throws io::InputError naming the file, the line and
+// the field when the file is not what the writer writes.
+struct MetricsFile {
+  RunMetrics metrics{};
+  RunInfo info;
+};
+MetricsFile ReadMetricsJson(const std::filesystem::path& metrics_json);
 
 }  // namespace refshape::run_folder
