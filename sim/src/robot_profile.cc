@@ -4,6 +4,7 @@
 
 #include "refshape/io/input_error.h"
 #include "refshape/io/number_text.h"
+#include "refshape/io/yaml_archive.h"
 #include "refshape/io/yaml_reader.h"
 
 namespace refshape::sim {
@@ -20,64 +21,91 @@ Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector
 
 namespace {
 
-std::map<std::string, double> ReadAngleMap(io::YamlMap& parent, const std::string& key,
-                                           std::map<std::string, int>* lines) {
-  std::map<std::string, double> out;
-  YAML::Node node = parent.Raw(key);
-  if (!node.IsDefined() || node.IsNull()) return out;
-  if (!node.IsMap())
-    throw io::InputError(parent.Where(key), "key '" + parent.KeyPath(key) + "'", io::NodeText(node),
-                     "is not a mapping", "{joint_name: angle_rad, ...}");
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string name = it->first.Scalar();
-    out[name] = parent.NumberAt(it->second, parent.KeyPath(key) + "." + name,
-                                io::Range::Closed(-10.0, 10.0, "rad"));
-    (*lines)[name] = io::NodeLine(it->second);
-  }
-  return out;
-}
+// The profile file as the config archive reads it (robots/README.md "Profile schema"); the checks
+// across keys, with the lines they name, follow in LoadRobotProfile.
+constexpr std::string_view kProfileAngleMap = "{joint_name: angle_rad, ...}";
 
-std::vector<std::string> ReadNameList(io::YamlMap& parent, const std::string& key) {
-  std::vector<std::string> out;
-  YAML::Node node = parent.Raw(key);
-  if (!node.IsDefined() || !node.IsSequence() || node.size() == 0)
-    throw io::InputError(parent.Where(key), "key '" + parent.KeyPath(key) + "'", io::NodeText(node),
-                     "is not a non-empty list of names", "[joint_a, joint_b, ...]");
-  for (std::size_t i = 0; i < node.size(); ++i) {
-    if (!node[i].IsScalar())
-      throw io::InputError(parent.Where(key), "key '" + parent.KeyPath(key) + "[" + std::to_string(i) + "]'",
-                       io::NodeText(node[i]), "is not a name", "a joint name");
-    out.push_back(node[i].Scalar());
+struct ProfileBasePose {
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("xyz", &xyz, io::Range::Closed(-100, 100, "m"));
+    a->Visit("rpy", &rpy, io::Range::Closed(-7, 7, "rad"));
   }
-  return out;
+};
+
+struct ProfileControlledPoint {
+  std::string link;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("link", &link);
+    a->Visit("offset", &offset, io::Range::Closed(-2, 2, "m"));
+  }
+};
+
+struct ProfileGains {
+  std::vector<double> kp, kd;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("kp", &kp, io::Range::Positive("N*m/rad"));
+    a->Visit("kd", &kd, io::Range::Positive("N*m*s/rad"));
+  }
+};
+
+struct ProfileDocument {
+  std::string urdf;
+  ProfileBasePose base_pose;
+  std::vector<std::string> arm_joints;
+  std::map<std::string, double> frozen_joints;
+  std::vector<SensorSpec> sensors;
+  ProfileControlledPoint controlled_point;
+  std::map<std::string, double> home;
+  ProfileGains controller;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("urdf", &urdf);
+    a->Visit("base_pose", &base_pose);
+    a->Visit("arm_joints", &arm_joints, io::ListRule{1, "[joint_a, joint_b, ...]", "a joint name"});
+    a->Visit("frozen_joints", &frozen_joints, io::Range::Closed(-10.0, 10.0, "rad"), kProfileAngleMap);
+    a->Visit("sensors", &sensors, io::ListRule{1, "[{name: ff, link: ff_sensor, radius: 0.01}, ...]"});
+    a->Visit("controlled_point", &controlled_point);
+    a->Visit("home", &home, io::Range::Closed(-10.0, 10.0, "rad"), kProfileAngleMap);
+    a->Visit("controller", &controller);
+  }
+};
+
+// joint -> line of its value in the mapping at `key`.
+std::map<std::string, int> ProfileValueLines(io::YamlMap& root, const std::string& key) {
+  std::map<std::string, int> lines;
+  const YAML::Node node = root.Raw(key);
+  if (node.IsDefined() && node.IsMap())
+    for (auto it = node.begin(); it != node.end(); ++it) lines[io::NodeText(it->first)] = io::NodeLine(it->second);
+  return lines;
 }
 
 }  // namespace
 
 RobotProfile LoadRobotProfile(const std::filesystem::path& path) {
-  const YAML::Node root = io::LoadYamlFile(path);
-  io::YamlMap map(root, path.string(), "");
+  ProfileDocument doc;
+  io::YamlMap map = io::LoadYamlConfig(path, {}, &doc);
   RobotProfile p;
   p.file = path;
-  const std::string urdf = map.String("urdf", "");
-  if (urdf.empty())
+  if (doc.urdf.empty())
     throw io::InputError({path.string(), 0}, "key 'urdf' is missing; allowed: a URDF path relative to the profile");
-  p.urdf = path.parent_path() / urdf;
+  p.urdf = path.parent_path() / doc.urdf;
+  p.X_WB = PoseFromXyzRpy(doc.base_pose.xyz, doc.base_pose.rpy);
 
-  io::YamlMap base = map.Child("base_pose");
-  const Eigen::Vector3d xyz = base.Triple("xyz", Eigen::Vector3d::Zero(), io::Range::Closed(-100, 100, "m"));
-  const Eigen::Vector3d rpy = base.Triple("rpy", Eigen::Vector3d::Zero(), io::Range::Closed(-7, 7, "rad"));
-  base.Finish();
-  p.X_WB = PoseFromXyzRpy(xyz, rpy);
-
-  p.arm_joints = ReadNameList(map, "arm_joints");
+  p.arm_joints = doc.arm_joints;
   for (std::size_t i = 0; i < p.arm_joints.size(); ++i)
     for (std::size_t k = 0; k < i; ++k)
       if (p.arm_joints[i] == p.arm_joints[k])
         throw io::InputError(map.Where("arm_joints"), "key 'arm_joints[" + std::to_string(i) + "]'", p.arm_joints[i],
                              "names the same joint as arm_joints[" + std::to_string(k) + "]",
                              "each arm joint once");
-  p.frozen_joints = ReadAngleMap(map, "frozen_joints", &p.frozen_lines);
+  p.frozen_joints = doc.frozen_joints;
+  p.frozen_lines = ProfileValueLines(map, "frozen_joints");
   for (const auto& [name, q] : p.frozen_joints)
     if (std::find(p.arm_joints.begin(), p.arm_joints.end(), name) != p.arm_joints.end())
       throw io::InputError({path.string(), p.frozen_lines[name]}, "key 'frozen_joints." + name + "'",
@@ -86,20 +114,12 @@ RobotProfile LoadRobotProfile(const std::filesystem::path& path) {
                            "a joint that the controller does not drive: each movable joint is in "
                            "arm_joints or in frozen_joints, not both");
 
-  YAML::Node sensors = map.Raw("sensors");
-  if (!sensors.IsDefined() || !sensors.IsSequence() || sensors.size() == 0)
-    throw io::InputError(map.Where("sensors"), "key 'sensors'", io::NodeText(sensors),
-                     "is not a non-empty list", "[{name: ff, link: ff_sensor, radius: 0.01}, ...]");
-  for (std::size_t i = 0; i < sensors.size(); ++i) {
-    io::YamlMap s(sensors[i], path.string(), "sensors[" + std::to_string(i) + "]");
-    SensorSpec spec;
-    spec.name = s.String("name", "");
-    spec.link = s.String("link", "");
-    spec.radius = s.Number("radius", spec.radius, io::Range::OpenClosed(0.0, 0.1, "m"));
+  const YAML::Node sensors = map.Raw("sensors");
+  for (std::size_t i = 0; i < doc.sensors.size(); ++i) {
+    SensorSpec spec = doc.sensors[i];
     spec.line = io::NodeLine(sensors[i]);
-    s.Finish();
     if (spec.name.empty() || spec.link.empty())
-      throw io::InputError({path.string(), io::NodeLine(sensors[i])},
+      throw io::InputError({path.string(), spec.line},
                            "key 'sensors[" + std::to_string(i) + "]' lacks " +
                                (spec.name.empty() && spec.link.empty() ? "'name' and 'link'"
                                 : spec.name.empty()                    ? "'name'"
@@ -120,14 +140,13 @@ RobotProfile LoadRobotProfile(const std::filesystem::path& path) {
     p.sensors.push_back(spec);
   }
 
-  io::YamlMap cp = map.Child("controlled_point");
-  p.controlled_link = cp.String("link", "");
-  p.controlled_offset = cp.Triple("offset", Eigen::Vector3d::Zero(), io::Range::Closed(-2, 2, "m"));
-  cp.Finish();
+  p.controlled_link = doc.controlled_point.link;
+  p.controlled_offset = doc.controlled_point.offset;
   if (p.controlled_link.empty())
     throw io::InputError({path.string(), 0}, "key 'controlled_point.link' is missing; allowed: a link name");
 
-  p.home = ReadAngleMap(map, "home", &p.home_lines);
+  p.home = doc.home;
+  p.home_lines = ProfileValueLines(map, "home");
   for (const auto& [name, q] : p.home)
     if (std::find(p.arm_joints.begin(), p.arm_joints.end(), name) == p.arm_joints.end()) {
       std::string arm;
@@ -143,17 +162,14 @@ RobotProfile LoadRobotProfile(const std::filesystem::path& path) {
       throw io::InputError({path.string(), map.LineOf("home")},
                        "key 'home." + j + "' is missing; allowed: a home angle [rad] for every arm joint");
 
-  io::YamlMap ctrl = map.Child("controller");
   const std::size_t n = p.arm_joints.size();
-  p.kp = ctrl.NumberList("kp", {}, io::Range::Positive("N*m/rad"));
-  p.kd = ctrl.NumberList("kd", {}, io::Range::Positive("N*m*s/rad"));
-  ctrl.Finish();
+  p.kp = doc.controller.kp;
+  p.kd = doc.controller.kd;
   if (p.kp.size() != n || p.kd.size() != n)
     throw io::InputError({path.string(), map.LineOf("controller")},
                      "key 'controller': kp and kd need " + std::to_string(n) +
                          " values each (one per arm joint), got " + std::to_string(p.kp.size()) +
                          " and " + std::to_string(p.kd.size()));
-  map.Finish();
   return p;
 }
 

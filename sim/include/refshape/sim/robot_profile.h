@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "refshape/io/range.h"
+
 namespace refshape::sim {
 
 struct SensorSpec {
@@ -18,6 +20,13 @@ struct SensorSpec {
   std::string link;   // the sensor link (its origin is the dome centre)
   double radius = 0.010;  // radius of the collision sphere centred at the link origin [m]
   int line = 0;           // of this entry in the profile (for messages)
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("name", &name);
+    a->Visit("link", &link);
+    a->Visit("radius", &radius, io::Range::OpenClosed(0.0, 0.1, "m"));
+  }
 };
 
 struct RobotProfile {
@@ -36,7 +45,7 @@ struct RobotProfile {
   std::vector<double> kd;                                   // [N m s/rad]
 };
 
-// Reads and checks a profile (strict YAML; io::InputError with file, line, key, value, allowed): also
+// Reads and checks a profile through the config archive (strict YAML; io::InputError with file, line, key, value, allowed): also
 // that no joint is named twice in arm_joints or in both arm_joints and frozen_joints, that no two
 // sensors share a name or a link, and that `home` names exactly the arm joints. Names and values are
 // checked against the URDF later, when the robot is built (FreezeJoints with the profile as source).
