@@ -112,18 +112,19 @@ std::vector<std::pair<std::string, std::vector<std::size_t>>> BandCases(const Ta
   return cases;
 }
 
+// The unknown of a band case: an unknown's name has no '.', a value may ("sensor_delay.0.01").
 std::string UnknownOf(const std::string& case_name) {
-  const std::size_t dot = case_name.rfind('.');
+  const std::size_t dot = case_name.find('.');
   return dot == std::string::npos ? case_name : case_name.substr(0, dot);
 }
 
-// The unknowns the protocol puts in `stage`'s band in this scope.
-std::vector<std::string> ExpectedUnknowns(const Protocol& p, const std::string& stage, ProtocolScope scope) {
+// The band cases the protocol puts in `stage`'s band in this scope.
+std::vector<std::string> ExpectedBandCases(const Protocol& p, const std::string& stage, ProtocolScope scope) {
   std::vector<std::string> names;
   for (const ProtocolUnknown& u : p.unknowns)
     if ((scope == ProtocolScope::kFull || u.in_default) &&
         std::find(u.stages.begin(), u.stages.end(), stage) != u.stages.end())
-      names.push_back(u.name);
+      for (const UnknownCase& uc : BandCases(u)) names.push_back(uc.name);
   return names;
 }
 
@@ -185,12 +186,11 @@ void ApplyBand(const std::vector<BandCase>& cases, const std::vector<std::string
       holds = false;
     }
   }
-  for (const std::string& u : expected)
-    for (const char* end : {".low", ".high"})
-      if (!seen.count(u + end)) {
-        missing.push_back(u + end);
-        holds = false;
-      }
+  for (const std::string& name : expected)
+    if (!seen.count(name)) {
+      missing.push_back(name);
+      holds = false;
+    }
   if (std::isfinite(lo)) {
     c->band_low = lo;
     c->band_high = hi;
@@ -202,7 +202,12 @@ void ApplyBand(const std::vector<BandCase>& cases, const std::vector<std::string
     return s;
   };
   std::string note;
-  if (holds) note = "; holds at both ends of every unknown of the band";
+  // A categorical unknown's cases are named by value (NAME.VALUE): the note names them all.
+  const bool by_value = std::any_of(expected.begin(), expected.end(), [](const std::string& name) {
+    return !name.ends_with(".low") && !name.ends_with(".high");
+  });
+  if (holds) note = by_value ? "; holds in every band case (" + list(expected) + ")"
+                             : "; holds at both ends of every unknown of the band";
   if (!broken.empty()) note += "; does not hold in the band case(s) " + list(broken);
   if (!failed.empty()) note += "; band case(s) without an ok run: " + list(failed);
   if (!missing.empty()) note += "; band case(s) not run: " + list(missing);
@@ -287,7 +292,7 @@ void EvaluateValue(const Protocol& p, const ProtocolClaim& claim, const Reading&
       b.holds = std::isfinite(b.value) && WithinTolerance(b.value, paper, tol);
       cases.push_back(b);
     }
-    ApplyBand(cases, ExpectedUnknowns(p, claim.stage, in.scope), s.mean, c);
+    ApplyBand(cases, ExpectedBandCases(p, claim.stage, in.scope), s.mean, c);
   }
 }
 
@@ -386,7 +391,7 @@ void EvaluateBehaviour(const Protocol& p, const ProtocolClaim& claim, const Read
       const BehaviourRuns bb = JudgeRuns(*band, case_rows, reading);
       cases.push_back({name, bb.worst, bb.ok > 0 && bb.not_ok == 0 && bb.failing == 0});
     }
-    ApplyBand(cases, ExpectedUnknowns(p, claim.stage, in.scope), b.worst, c);
+    ApplyBand(cases, ExpectedBandCases(p, claim.stage, in.scope), b.worst, c);
     c->rule += " (a band case: its worst run, one seed, against the same bound)";
   }
 }
@@ -491,7 +496,7 @@ void EvaluateTrend(const Protocol& p, const ProtocolClaim& claim, const Reading&
       cases.push_back({name, bd.d,
                        std::isfinite(bd.d) && tr.direction * bd.d > 0 && LargeEnough(bd.d, bd.low_mean, tr.min_effect)});
     }
-    ApplyBand(cases, ExpectedUnknowns(p, claim.stage, in.scope), d.d, c);
+    ApplyBand(cases, ExpectedBandCases(p, claim.stage, in.scope), d.d, c);
     c->rule += " (a band case: its own d, one seed, sign and minimum effect)";
   }
 }

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <set>
@@ -224,6 +226,46 @@ YAML::Node Sequence(YamlMap& m, const std::string& key, bool required, const std
 
 }  // namespace
 
+namespace {
+
+// A categorical unknown: `values: [..]` (names or numbers as written, each once) with `nominal:` one of
+// them (the scenario's value), and no low/high; the band runs every other value.
+void ReadUnknownValues(YamlMap& u, ProtocolUnknown* un) {
+  const std::string allowed = "a list of at least two values (letters, digits, '_', '-', '.'), the nominal among them";
+  un->values = NameList(u, "values", un->line, true, allowed, "-.");
+  for (std::size_t i = 0; i < un->values.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (un->values[i] == un->values[k])
+        throw InputError(u.Where("values"), Quoted(u.KeyPath("values[" + std::to_string(i) + "]")), un->values[i],
+                         "is also values[" + std::to_string(k) + "]", "each value once");
+  for (const char* end : {"low", "high"})
+    if (u.Has(end))
+      throw InputError(u.Where(end), Quoted(u.KeyPath(end)), NodeText(u.Raw(end)), "is given with 'values'",
+                       "either low and high (a numeric range) or values (a list), not both");
+  const YAML::Node nominal = u.Raw("nominal");
+  if (!nominal.IsDefined())
+    throw InputError(At(u, "nominal", un->line), Quoted(u.KeyPath("nominal")), "", "is missing",
+                     "the scenario's value, one of the values");
+  const std::string text = NodeText(nominal);
+  if (!nominal.IsScalar() ||
+      std::find(un->values.begin(), un->values.end(), text) == un->values.end()) {
+    std::string list;
+    for (const std::string& v : un->values) list += (list.empty() ? "" : ", ") + v;
+    throw InputError(u.Where("nominal"), Quoted(u.KeyPath("nominal")), text, "is not one of the values",
+                     "the scenario's value, one of " + list);
+  }
+  if (un->values.size() < 2)
+    throw InputError(u.Where("values"), Quoted(u.KeyPath("values")), NodeText(u.Raw("values")),
+                     "has no value besides the nominal", allowed);
+  un->nominal_text = text;
+  for (const std::string& v : un->values)
+    if (un->name.size() + 1 + v.size() > 64)
+      throw InputError(u.Where("values"), Quoted(u.KeyPath("values")), v, "makes a band case name longer than 64 characters",
+                       "shorter values (the case is named NAME.VALUE)");
+}
+
+}  // namespace
+
 Protocol LoadProtocol(const fs::path& file) {
   const YAML::Node root = io::LoadYamlFile(file);
   const std::string name = file.string();
@@ -304,6 +346,9 @@ Protocol LoadProtocol(const fs::path& file) {
     if (!IsName(un.key, "."))
       throw InputError(At(u, "key", un.line), Quoted(u.KeyPath("key")), un.key, "is not a key path",
                        "a scenario key path such as sensor.delay");
+    if (u.Has("values")) {
+      ReadUnknownValues(u, &un);
+    } else {
     un.nominal = u.RequiredNumber("nominal", io::Range::Any());
     un.low = u.RequiredNumber("low", io::Range::Any());
     un.high = u.RequiredNumber("high", io::Range::Any());
@@ -318,6 +363,7 @@ Protocol LoadProtocol(const fs::path& file) {
     if (un.low == un.high)
       throw InputError(u.Where("high"), Quoted(u.KeyPath("high")), io::FormatNumber(un.high),
                        "equals low", "a range: low < high");
+    }
     if (u.Has("with")) {
       const YAML::Node with = u.Raw("with");
       if (!with.IsMap())
@@ -611,6 +657,27 @@ Protocol LoadProtocol(const fs::path& file) {
                        "but the protocol has no calibration", "a 'calibration' section naming it as a target");
   m.Finish();
   return p;
+}
+
+std::string ScenarioValueText(double v) {
+  char buf[40];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::vector<UnknownCase> BandCases(const ProtocolUnknown& u) {
+  std::vector<UnknownCase> cases;
+  if (u.values.empty()) {
+    cases.push_back({u.name + ".low", ScenarioValueText(u.low)});
+    cases.push_back({u.name + ".high", ScenarioValueText(u.high)});
+  }
+  for (const std::string& v : u.values)
+    if (v != u.nominal_text) cases.push_back({u.name + "." + v, v});
+  return cases;
 }
 
 }  // namespace refshape::experiments

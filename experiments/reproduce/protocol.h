@@ -7,7 +7,12 @@
 //                readings of the claims whose role is `calibration`; the best point's values are
 //                then `set` in the stages it applies to (their runs are predictions)
 //   unknowns     parameters the paper does not give, each a range [low, high] around the nominal;
-//                a band run sets one unknown at one end (one at a time), everything else nominal
+//                a band run sets one unknown at one end (one at a time), everything else nominal.
+//                Or categorical: `values: [a, b, ...]` (names or numbers, each once) with
+//                `nominal:` naming the scenario's value among them, and no low/high; the band runs
+//                one case per listed value other than the nominal, named NAME.VALUE
+//                (e.g. {name: engine, key: physics.engine, nominal: bullet, values: [bullet, mujoco]}
+//                runs the case engine.mujoco)
 //   claims       the paper's claims: its words, the quantity, the readings (one primary, argued from
 //                the paper's words; the others reported beside it), the role, the paper's number and
 //                a two-sided relative tolerance, or a trend test, or (role behaviour: what the law
@@ -16,7 +21,8 @@
 // What reproduce writes from it (the folder's layout, reproduce.h):
 //   OUT/stages/NAME.yaml, OUT/stages/NAME.band.yaml   the sweep files generated for each stage
 //   OUT/NAME/          the nominal sweep (replicates: summary.csv, summary_stats.csv)
-//   OUT/NAME.band/     the band sweep: cases "UNKNOWN.low" and "UNKNOWN.high", one replicate
+//   OUT/NAME.band/     the band sweep: cases "UNKNOWN.low" and "UNKNOWN.high" (a categorical
+//                      unknown: "UNKNOWN.VALUE" per value but the nominal), one replicate
 //                      (the stage's first seed), over the stage's band axes
 //   OUT/calibration/   the calibration grid; OUT/calibration.json its result
 //   OUT/claims.json    every claim x reading, evaluated (claims.h); report.md is generated from it
@@ -62,6 +68,11 @@ struct ProtocolUnknown {
   std::string name;           // "sensor_delay": letters, digits, '_'; unique; case names NAME.low/high
   std::string key;            // the scenario key path it sets (e.g. "sensor.delay")
   double nominal = 0, low = 0, high = 0;  // low <= nominal <= high, in the key's SI unit
+  // A categorical unknown (`values:`, e.g. an engine or a controller kind): the values as written,
+  // the nominal among them; its band runs one case per other value, named NAME.VALUE. Empty for a
+  // numeric unknown (low/high, cases NAME.low and NAME.high).
+  std::vector<std::string> values;
+  std::string nominal_text;
   std::vector<io::Override> with;         // set with it in its band runs (e.g. hand.fingers=compliant)
   std::vector<std::string> stages;        // the stages whose band it is in
   bool in_default = true;     // in the default scope's band (every unknown is in --full)
@@ -143,6 +154,19 @@ struct ProtocolClaim {
   std::vector<Reading> readings;    // at least one; exactly one primary
   int line = 0;
 };
+
+// A value for a scenario key: a whole number in digits ("900000", not "9e+05", which a key taking
+// whole numbers refuses), otherwise the shortest round-trip text.
+std::string ScenarioValueText(double v);
+
+// One band case of an unknown: its name and the value it sets the unknown's key to.
+struct UnknownCase {
+  std::string name;   // NAME.low / NAME.high, or NAME.VALUE
+  std::string value;  // as the sweep file sets it
+};
+// A numeric unknown's two ends (low, high); a categorical one's values other than the nominal, in
+// the order listed.
+std::vector<UnknownCase> BandCases(const ProtocolUnknown& u);
 
 struct Protocol {
   std::filesystem::path file;  // as given

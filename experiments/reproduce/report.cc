@@ -383,6 +383,10 @@ void WriteReportMarkdown(const ReportInputs& in, const Protocol& protocol, const
         "declared unknown at each end of its range (one at a time, the first seed); `holds across the band` "
         "says whether the rule holds in every band case. Runs that failed or diverged are never averaged "
         "(n counts the runs that entered).\n";
+  if (std::any_of(protocol.unknowns.begin(), protocol.unknowns.end(),
+                  [](const ProtocolUnknown& u) { return !u.values.empty(); }))
+    md << "A categorical unknown (a list of values) runs each of its values other than the nominal instead "
+          "of two ends: its band cases are named by value (`<unknown>.<value>`), and so are they in the rule.\n";
   RoleSection(md, claims, ClaimRole::kPrediction, "Predictions",
               "Numbers of the paper the simulation predicts (nothing fitted to them): PASS iff within the "
               "two-sided tolerance of the paper's value.");

@@ -214,16 +214,6 @@ std::string NumberJson(double v) {
   return std::string(buf, r.ptr);
 }
 
-// A value for a scenario key: a whole number in digits ("900000", not "9e+05", which a key taking
-// whole numbers refuses), otherwise the shortest round-trip text.
-std::string ValueText(double v) {
-  if (v == std::floor(v) && std::abs(v) < 1e15) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-    return buf;
-  }
-  return NumberJson(v);
-}
 
 // One generated sweep file (its text): what a stage runs, complete, so that `refshape sweep FILE`
 // reruns it. Values are the sweep loader's YAML flow texts, written back unchanged.
@@ -307,10 +297,10 @@ std::optional<GeneratedSweep> BandSweep(const Protocol& p, const ProtocolStage& 
   for (const ProtocolUnknown& u : p.unknowns) {
     if (std::find(u.stages.begin(), u.stages.end(), st.name) == u.stages.end()) continue;
     if (scope == ProtocolScope::kDefault && !u.in_default) continue;
-    for (const auto& [end, value] : {std::pair{"low", u.low}, {"high", u.high}}) {
+    for (const UnknownCase& uc : BandCases(u)) {
       SweepCase c;
-      c.name = u.name + "." + end;
-      c.overrides.push_back({u.key, ValueText(value)});
+      c.name = uc.name;
+      c.overrides.push_back({u.key, uc.value});
       for (const io::Override& o : u.with) c.overrides.push_back({o.path, o.value});
       g.cases.push_back(std::move(c));
     }

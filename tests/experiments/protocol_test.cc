@@ -316,6 +316,61 @@ TEST_F(ProtocolFile, EachKindOfBadInputIsOneLineNamingLineKeyAndValue) {
   }
 }
 
+// A categorical unknown: `values` (names or numbers as written) with the nominal among them; its
+// band cases are the other values, named by value.
+TEST_F(ProtocolFile, ACategoricalUnknownListsItsValuesAndRunsEachButTheNominal) {
+  const std::string numeric = "    nominal: 0.005\n    low: 0.0\n    high: 0.03\n";
+  auto with = [&](const std::string& lines, const std::string& key = "") {
+    std::string text = kValid;
+    text.replace(text.find(numeric), numeric.size(), lines);
+    if (!key.empty()) text.replace(text.find("key: sensor.delay"), 17, "key: " + key);
+    return text;
+  };
+  ASSERT_EQ(Load(with("    nominal: computed_torque\n    values: [computed_torque, pd_gravity]\n", "controller.type")), "");
+  Protocol p = LoadProtocol(file());
+  ASSERT_EQ(p.unknowns.size(), 1u);
+  EXPECT_EQ(p.unknowns[0].values, (std::vector<std::string>{"computed_torque", "pd_gravity"}));
+  EXPECT_EQ(p.unknowns[0].nominal_text, "computed_torque");
+  std::vector<UnknownCase> cases = BandCases(p.unknowns[0]);
+  ASSERT_EQ(cases.size(), 1u);
+  EXPECT_EQ(cases[0].name, "delay.pd_gravity");
+  EXPECT_EQ(cases[0].value, "pd_gravity");
+  // Numbers as written, in the order listed, the nominal anywhere among them.
+  ASSERT_EQ(Load(with("    values: [0.03, 0.005, 0]\n    nominal: 0.005\n")), "");
+  p = LoadProtocol(file());
+  cases = BandCases(p.unknowns[0]);
+  ASSERT_EQ(cases.size(), 2u);
+  EXPECT_EQ(cases[0].name, "delay.0.03");
+  EXPECT_EQ(cases[1].name, "delay.0");
+  EXPECT_EQ(cases[1].value, "0");
+  // A numeric unknown's cases are its two ends, as before.
+  ASSERT_EQ(Load(kValid), "");
+  cases = BandCases(LoadProtocol(file()).unknowns[0]);
+  ASSERT_EQ(cases.size(), 2u);
+  EXPECT_EQ(cases[0].name, "delay.low");
+  EXPECT_EQ(cases[0].value, "0");
+  EXPECT_EQ(cases[1].name, "delay.high");
+  EXPECT_EQ(cases[1].value, "0.03");
+
+  const std::string at = file().string() + ":";
+  EXPECT_EQ(Load(with("    nominal: bullet\n    values: [computed_torque, pd_gravity]\n", "controller.type")),
+            at + "18: key 'unknowns[0].nominal': value 'bullet' is not one of the values; allowed: the scenario's "
+                 "value, one of computed_torque, pd_gravity");
+  EXPECT_EQ(Load(with("    values: [computed_torque, pd_gravity]\n", "controller.type")),
+            at + "16: key 'unknowns[0].nominal': value '' is missing; allowed: the scenario's value, one of the values");
+  EXPECT_EQ(Load(with("    nominal: 0.005\n    values: [0.005, 0.03]\n    low: 0\n")),
+            at + "20: key 'unknowns[0].low': value '0' is given with 'values'; allowed: either low and high (a "
+                 "numeric range) or values (a list), not both");
+  EXPECT_EQ(Load(with("    nominal: 0.005\n    values: [0.005, 0.03, 0.005]\n")),
+            at + "19: key 'unknowns[0].values[2]': value '0.005' is also values[0]; allowed: each value once");
+  EXPECT_EQ(Load(with("    nominal: 0.005\n    values: [0.005]\n")),
+            at + "19: key 'unknowns[0].values': value '[0.005]' has no value besides the nominal; allowed: a list of "
+                 "at least two values (letters, digits, '_', '-', '.'), the nominal among them");
+  EXPECT_EQ(Load(with("    nominal: 0.005\n    values: [0.005, \"a b\"]\n")),
+            at + "19: key 'unknowns[0].values': value 'a b' is not a name; allowed: a list of at least two values "
+                 "(letters, digits, '_', '-', '.'), the nominal among them");
+}
+
 TEST_F(ProtocolFile, ABehaviourClaimLoadsWithItsBoundsAndMayLeaveAxesFree) {
   std::string text = kValid;
   const std::string trend =

@@ -361,5 +361,50 @@ TEST_F(ReproduceEndToEnd, ATinyProtocolRunsCalibrationStagesAndBandsAndResumes) 
   EXPECT_EQ(cal["inadmissible"].as<int>(), 0);  // the first protocol lists none
 }
 
+// A categorical unknown (here the embedded controller's kind) runs one band case per value other
+// than the nominal, named by value, and claims.json's rule names those cases.
+TEST_F(ReproduceEndToEnd, ACategoricalUnknownRunsEachOtherValueNamedByValue) {
+  const fs::path suite = dir_.path() / "suite";
+  fs::create_directories(suite);
+  WriteSweep("fig4_k", "wood_contact.yaml",
+             "set: {duration: 2.6, record.pose_rate: 0, record.decimation: 5}\n"
+             "axes:\n  - {key: trajectory.contact_velocity, values: [0.1]}\n"
+             "  - {key: strategy.shaper.k, values: [10, 50]}\n");
+  std::ofstream(suite / "protocol.yaml")
+      << "stages:\n  - {name: fig4_k, sweep: fig4_k.yaml, band: {}}\n"
+         "unknowns:\n"
+         "  - {name: controller, key: controller.type, nominal: computed_torque,\n"
+         "     values: [pd_gravity, computed_torque], stages: [fig4_k], source: \"the other embedded controller\"}\n"
+      << kTrendClaim;
+  const fs::path out = dir_.path() / "out";
+  const refshape::testing::CliResult r = refshape::testing::RunRefshape(
+      {"reproduce", "--suite", suite.string(), "--out", out.string(), "--no-video", "--jobs", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::stringstream band_file;
+  band_file << std::ifstream(out / "stages" / "fig4_k.band.yaml").rdbuf();
+  EXPECT_NE(band_file.str().find("cases:\n  controller.pd_gravity:\n    controller.type: pd_gravity\naxes:"),
+            std::string::npos)
+      << band_file.str();
+  const io::CsvText band = io::ReadCsvText(out / "fig4_k.band" / "summary.csv");
+  ASSERT_EQ(band.rows.size(), 2u);  // one case x the two k values
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(band.Text(i, "case"), "controller.pd_gravity");
+    EXPECT_EQ(band.Text(i, "status"), "ok");
+  }
+  EXPECT_EQ(YAML::LoadFile((out / "fig4_k.band" / "points" / "0000.yaml").string())["controller"]["type"].as<std::string>(),
+            "pd_gravity");
+  const YAML::Node claims = YAML::LoadFile((out / "claims.json").string());
+  const YAML::Node claim = claims["claims"][0];
+  EXPECT_EQ(claim["band_unknowns"][0].as<std::string>(), "controller");
+  ASSERT_TRUE(claim["band_low"].IsScalar());
+  const std::string rule = claim["rule"].as<std::string>();
+  EXPECT_NE(rule.find("controller.pd_gravity"), std::string::npos) << rule;
+  EXPECT_EQ(rule.find(".low"), std::string::npos) << rule;
+  std::stringstream report;
+  report << std::ifstream(out / "report.md").rdbuf();
+  EXPECT_NE(report.str().find("controller.pd_gravity"), std::string::npos);
+  EXPECT_NE(report.str().find("A categorical unknown"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace refshape::experiments
