@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "analysis/compare.h"
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/compare.h"
+#include "refshape/experiments/analysis/run_set.h"
 #include "command.h"
 
 namespace refshape::cli {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/plot.h"
+#include "refshape/experiments/analysis/plot.h"
 #include "command.h"
 
 namespace refshape::cli {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "command.h"
-#include "reproduce/reproduce.h"
+#include "refshape/experiments/reproduce/reproduce.h"
 #include "version.h"
 
 namespace refshape::cli {

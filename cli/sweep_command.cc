@@ -8,7 +8,7 @@
 
 #include "command.h"
 #include "refshape/io/stop_signal.h"
-#include "sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_command.h"
 
 namespace refshape::cli {
 namespace {

@@ -15,7 +15,7 @@
 #include "refshape/io/yaml_reader.h"
 #include "refshape/sim/scenario.h"
 #include "refshape/sim/simulation.h"
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::cli {
 namespace {

@@ -16,14 +16,14 @@
 #include <string>
 #include <vector>
 
-#include "analysis/plot.h"
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/plot.h"
+#include "refshape/experiments/analysis/run_set.h"
 #include "cli_test_util.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/number_text.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/schema.h"
-#include "sweep/run_summary.h"
+#include "refshape/experiments/sweep/run_summary.h"
 
 namespace refshape::testing {
 namespace {

@@ -18,8 +18,8 @@
 
 #include "cli_test_util.h"
 #include "refshape/run_folder/manifest.h"
-#include "reproduce/protocol.h"
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/reproduce/protocol.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::testing {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "analysis/compare.h"
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/compare.h"
+#include "refshape/experiments/analysis/run_set.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"
 #include "refshape/run_folder/schema.h"

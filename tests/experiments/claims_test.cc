@@ -2,7 +2,7 @@
 // synthetic stage folders (summary.csv, the band's summary.csv, calibration.json) built here, the
 // protocol built in C++; claims.json read back with yaml-cpp; report.md and the README's summary
 // generated from the claims only.
-#include "reproduce/claims.h"
+#include "refshape/experiments/reproduce/claims.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "refshape/io/input_error.h"
-#include "sweep/summary_stats.h"
+#include "refshape/experiments/sweep/summary_stats.h"
 
 namespace refshape::experiments {
 namespace {

@@ -1,7 +1,7 @@
 // WriteFigureData (experiments/reproduce/figure_data.h) on a synthetic reproduce folder: hand-made
 // stage summaries (replicates, a band, a diverged run, R = 1 without summary_stats.csv) and real run
 // folders for the Fig. 6 traces.
-#include "reproduce/figure_data.h"
+#include "refshape/experiments/reproduce/figure_data.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,7 +15,7 @@
 #include "refshape/io/input_error.h"
 #include "refshape/run_folder/metrics.h"
 #include "refshape/run_folder/writer.h"
-#include "sweep/summary_stats.h"
+#include "refshape/experiments/sweep/summary_stats.h"
 
 namespace refshape::experiments {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "refshape/io/input_error.h"
-#include "reproduce/protocol.h"
+#include "refshape/experiments/reproduce/protocol.h"
 #include "cli_test_util.h"
 
 namespace refshape::experiments {

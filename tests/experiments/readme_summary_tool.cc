@@ -9,7 +9,7 @@
 
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/input_error.h"
-#include "reproduce/claims.h"
+#include "refshape/experiments/reproduce/claims.h"
 
 int main(int argc, char** argv) {
   if (argc != 3) {

@@ -10,7 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "reproduce/report.h"
+#include "refshape/experiments/reproduce/report.h"
 #include "refshape/io/csv.h"
 #include "../cli/cli_test_util.h"
 

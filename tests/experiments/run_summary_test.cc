@@ -1,6 +1,6 @@
 // Flattening a run's metrics.json and writing the summary table (experiments/sweep/run_summary.h), and
 // the last-line helper that gives a failed run its reason.
-#include "sweep/run_summary.h"
+#include "refshape/experiments/sweep/run_summary.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include <csignal>
 
-#include "sweep/child_process.h"
+#include "refshape/experiments/sweep/child_process.h"
 #include "sweep_test_util.h"
 
 namespace refshape::experiments {

@@ -1,6 +1,6 @@
 // summary_stats.csv (experiments/sweep/summary_stats.h): Student's t quantile, the sample
 // statistics, and the table over the replicates of each point, against hand-computed values.
-#include "sweep/summary_stats.h"
+#include "refshape/experiments/sweep/summary_stats.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 #include "sweep_test_util.h"
 
 namespace refshape::experiments {

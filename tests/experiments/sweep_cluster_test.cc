@@ -27,10 +27,10 @@
 #include "refshape/io/input_error.h"
 #include "refshape/io/temporary.h"
 #include "refshape/run_folder/manifest.h"
-#include "sweep/child_process.h"
-#include "sweep/folder_lock.h"
-#include "sweep/slurm_engine.h"
-#include "sweep/sweep_command.h"
+#include "refshape/experiments/sweep/child_process.h"
+#include "refshape/experiments/sweep/folder_lock.h"
+#include "refshape/experiments/sweep/slurm_engine.h"
+#include "refshape/experiments/sweep/sweep_command.h"
 #include "sweep_test_util.h"
 
 namespace refshape::experiments {

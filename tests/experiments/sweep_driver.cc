@@ -8,7 +8,7 @@
 #include <exception>
 
 #include "refshape/io/input_error.h"
-#include "sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_command.h"
 
 int main(int argc, char** argv) {
   if (argc != 5 && argc != 6) {

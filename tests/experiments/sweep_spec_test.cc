@@ -1,5 +1,5 @@
 // The sweep file format and its expansion into points (experiments/sweep/sweep_spec.h).
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // fake_runner.cc: summary contents, failing, diverging, crashing and hanging runs, resume, SIGTERM,
 // SIGKILL of the sweep itself (and of its runs in the middle of writing) followed by a restart, and
 // earlier run folders that were damaged afterwards (detected, reported, run again).
-#include "sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_command.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -23,9 +23,9 @@
 #include "refshape/io/stop_signal.h"
 #include "refshape/io/temporary.h"
 #include "refshape/run_folder/writer.h"
-#include "sweep/child_process.h"
-#include "sweep/folder_lock.h"
-#include "sweep/run_summary.h"
+#include "refshape/experiments/sweep/child_process.h"
+#include "refshape/experiments/sweep/folder_lock.h"
+#include "refshape/experiments/sweep/run_summary.h"
 #include "sweep_test_util.h"
 
 int FakeRunnerMain(int argc, char** argv);  // fake_runner_in_process.cc

@@ -24,7 +24,7 @@
 #include "refshape/render/run_renderer.h"
 #include "refshape/render/video_writer.h"
 #include "refshape/run_folder/manifest.h"
-#include "reproduce/reproduce.h"
+#include "refshape/experiments/reproduce/reproduce.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <optional>
 
 #include "fuzz_util.h"
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace refshape;

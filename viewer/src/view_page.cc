@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/run_set.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"

@@ -1,4 +1,4 @@
-#include "run_summary.h"
+#include "refshape/experiments/sweep/run_summary.h"
 
 #include <yaml-cpp/yaml.h>
 

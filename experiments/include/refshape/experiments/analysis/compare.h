@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/run_set.h"
 
 namespace refshape::experiments {
 

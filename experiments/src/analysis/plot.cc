@@ -1,4 +1,4 @@
-#include "analysis/plot.h"
+#include "refshape/experiments/analysis/plot.h"
 
 #include <stdlib.h>
 #include <unistd.h>
@@ -15,8 +15,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "analysis/plot_python.h"
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/plot_python.h"
+#include "refshape/experiments/analysis/run_set.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"

@@ -1,4 +1,4 @@
-#include "folder_lock.h"
+#include "refshape/experiments/sweep/folder_lock.h"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "reproduce/protocol.h"
+#include "refshape/experiments/reproduce/protocol.h"
 
 namespace refshape::experiments {
 

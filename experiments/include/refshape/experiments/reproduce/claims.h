@@ -32,8 +32,8 @@
 #include <string>
 #include <vector>
 
-#include "reproduce/protocol.h"
-#include "reproduce/report.h"
+#include "refshape/experiments/reproduce/protocol.h"
+#include "refshape/experiments/reproduce/report.h"
 
 namespace refshape::experiments {
 

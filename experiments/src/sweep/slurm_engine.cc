@@ -1,4 +1,4 @@
-#include "slurm_engine.h"
+#include "refshape/experiments/sweep/slurm_engine.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "child_process.h"
+#include "refshape/experiments/sweep/child_process.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/stop_signal.h"

@@ -1,4 +1,4 @@
-#include "reproduce/report.h"
+#include "refshape/experiments/reproduce/report.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -10,14 +10,14 @@
 #include <optional>
 #include <sstream>
 
-#include "analysis/compare.h"
+#include "refshape/experiments/analysis/compare.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/stop_signal.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"
 #include "refshape/run_folder/schema.h"
 #include "refshape/sim/scenario.h"
-#include "reproduce/claims.h"
+#include "refshape/experiments/reproduce/claims.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "reproduce/claims.h"
+#include "refshape/experiments/reproduce/claims.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/run_set.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"
@@ -19,7 +19,7 @@
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/schema.h"
-#include "sweep/summary_stats.h"
+#include "refshape/experiments/sweep/summary_stats.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;

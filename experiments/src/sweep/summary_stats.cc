@@ -1,4 +1,4 @@
-#include "summary_stats.h"
+#include "refshape/experiments/sweep/summary_stats.h"
 
 #include <charconv>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "refshape/io/yaml_reader.h"
-#include "run_summary.h"
+#include "refshape/experiments/sweep/run_summary.h"
 
 namespace refshape::experiments {
 namespace {

@@ -1,4 +1,4 @@
-#include "child_process.h"
+#include "refshape/experiments/sweep/child_process.h"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "refshape/run_folder/schema.h"
-#include "sweep/run_summary.h"
+#include "refshape/experiments/sweep/run_summary.h"
 
 namespace refshape::experiments {
 

@@ -1,7 +1,7 @@
 // LoadProtocol (protocol.h): the reproduction protocol read strictly. Every check names the file,
 // the line, the key, the value and what is allowed; the stages' sweep files are loaded with the
 // sweep loader so that a claim's axes and values are checked against what will actually run.
-#include "reproduce/protocol.h"
+#include "refshape/experiments/reproduce/protocol.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -14,7 +14,7 @@
 #include "refshape/io/input_error.h"
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/schema.h"
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;

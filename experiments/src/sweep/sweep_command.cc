@@ -1,4 +1,4 @@
-#include "sweep_command.h"
+#include "refshape/experiments/sweep/sweep_command.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -26,8 +26,8 @@
 #include <thread>
 #include <vector>
 
-#include "child_process.h"
-#include "folder_lock.h"
+#include "refshape/experiments/sweep/child_process.h"
+#include "refshape/experiments/sweep/folder_lock.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/output_path.h"
@@ -37,10 +37,10 @@
 #include "refshape/io/temporary.h"
 #include "refshape/sim/robot_cache.h"
 #include "refshape/sim/scenario.h"
-#include "run_summary.h"
-#include "summary_stats.h"
-#include "slurm_engine.h"
-#include "sweep_spec.h"
+#include "refshape/experiments/sweep/run_summary.h"
+#include "refshape/experiments/sweep/summary_stats.h"
+#include "refshape/experiments/sweep/slurm_engine.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "reproduce/reproduce.h"
+#include "refshape/experiments/reproduce/reproduce.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -26,14 +26,14 @@
 #include "refshape/render/run_renderer.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/sim/scenario.h"
-#include "analysis/plot_python.h"
-#include "reproduce/claims.h"
-#include "reproduce/figure_data.h"
-#include "reproduce/protocol.h"
-#include "reproduce/report.h"
-#include "sweep/child_process.h"
-#include "sweep/sweep_command.h"
-#include "sweep/sweep_spec.h"
+#include "refshape/experiments/analysis/plot_python.h"
+#include "refshape/experiments/reproduce/claims.h"
+#include "refshape/experiments/reproduce/figure_data.h"
+#include "refshape/experiments/reproduce/protocol.h"
+#include "refshape/experiments/reproduce/report.h"
+#include "refshape/experiments/sweep/child_process.h"
+#include "refshape/experiments/sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "analysis/run_set.h"
+#include "refshape/experiments/analysis/run_set.h"
 
 #include <yaml-cpp/yaml.h>
 

@@ -27,7 +27,7 @@
 #include <filesystem>
 #include <string>
 
-#include "sweep_command.h"
+#include "refshape/experiments/sweep/sweep_command.h"
 
 namespace refshape::experiments {
 

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "refshape/io/output_path.h"
-#include "reproduce/protocol.h"
+#include "refshape/experiments/reproduce/protocol.h"
 
 namespace refshape::experiments {
 

@@ -1,4 +1,4 @@
-#include "sweep_spec.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 #include <yaml-cpp/yaml.h>
 

@@ -40,8 +40,8 @@
 // are left empty otherwise (with a warning on stderr).
 #pragma once
 
-#include "reproduce/protocol.h"
-#include "reproduce/report.h"
+#include "refshape/experiments/reproduce/protocol.h"
+#include "refshape/experiments/reproduce/report.h"
 
 namespace refshape::experiments {
 

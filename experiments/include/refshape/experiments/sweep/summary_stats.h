@@ -21,8 +21,8 @@
 #include <ostream>
 #include <vector>
 
-#include "run_summary.h"
-#include "sweep_spec.h"
+#include "refshape/experiments/sweep/run_summary.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::experiments {
 

@@ -1,4 +1,4 @@
-#include "analysis/plot_python.h"
+#include "refshape/experiments/analysis/plot_python.h"
 
 #include <fcntl.h>
 #include <spawn.h>

@@ -1,4 +1,4 @@
-#include "reproduce/figure_data.h"
+#include "refshape/experiments/reproduce/figure_data.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -16,8 +16,8 @@
 #include "refshape/io/stop_signal.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/schema.h"
-#include "sweep/run_summary.h"
-#include "sweep/summary_stats.h"
+#include "refshape/experiments/sweep/run_summary.h"
+#include "refshape/experiments/sweep/summary_stats.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;

@@ -1,5 +1,5 @@
-#include "analysis/compare.h"
-#include "sweep/run_summary.h"
+#include "refshape/experiments/analysis/compare.h"
+#include "refshape/experiments/sweep/run_summary.h"
 
 #include <algorithm>
 #include <map>
