@@ -9,7 +9,6 @@
 // the work); 130 / 143 stopped by SIGINT / SIGTERM (io::Interrupted, io/stop_signal.h).
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,9 +22,6 @@ namespace refshape::cli {
 // What every command may need from the process.
 struct CommandContext {
   std::string command_line;  // argv joined with spaces, for the run folder's manifest
-  // refshape's own main with another argv (argv[0] the program): what the sweep's fork runner
-  // calls in a forked child instead of exec'ing `refshape run ...` (the same code path).
-  std::function<int(const std::vector<std::string>& argv)> main;
 };
 
 class Command {

@@ -12,14 +12,12 @@
 #include <vector>
 
 #include "command.h"
-#include "refshape/io/input_error.h"
+#include "refshape/io/command_exit.h"
 #include "refshape/io/stop_signal.h"
-#include "refshape/io/temporary.h"
 #include "version.h"
 
 namespace {
-constexpr int kExitRunFailed = 1;
-constexpr int kExitBadInput = 2;
+constexpr int kExitBadInput = refshape::io::kExitBadInput;
 
 // REFSHAPE_DUMP_MAPS=FILE (undocumented, for tests): at exit, a copy of /proc/self/maps, i.e.
 // every library the process mapped (tests/cli: the commands that do not render map no GL).
@@ -30,16 +28,6 @@ void DumpMapsAtExit() {
   std::ofstream out(file, std::ios::trunc);
   out << in.rdbuf();
 }
-int Main(int argc, char** argv);
-
-// Main with a vector argv: the sweep's fork runner calls it in the forked child (command.h).
-int MainWithArgs(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  return Main(static_cast<int>(args.size()), argv.data());
-}
-
 int Main(int argc, char** argv) {
   CLI::App app{"refshape: reference shaping for safe robot reaction to unexpected contacts"};
   app.require_subcommand(0, 1);
@@ -48,7 +36,6 @@ int Main(int argc, char** argv) {
 
   refshape::cli::CommandContext context;
   for (int i = 0; i < argc; ++i) context.command_line += (i ? " " : "") + std::string(argv[i]);
-  context.main = MainWithArgs;
 
   const std::vector<std::unique_ptr<refshape::cli::Command>> commands = refshape::cli::AllCommands();
   std::vector<CLI::App*> subcommands;
@@ -79,27 +66,14 @@ int Main(int argc, char** argv) {
   // with io::Interrupted, removing their temporaries; a second signal exits at once (after
   // removing them too).
   refshape::io::StopSignalGuard stop_signals;
-  try {
+  // What the command throws, as an exit code and one stderr line (io/command_exit.h: the same rule
+  // as for each run a sweep forks).
+  return refshape::io::ExitCodeOfCommand([&] {
     for (std::size_t i = 0; i < commands.size(); ++i)
       if (*subcommands[i]) return commands[i]->Run(context);
     std::cerr << "refshape: usage error: no subcommand given (see refshape --help)\n";
     return kExitBadInput;
-  } catch (const refshape::io::Interrupted& e) {
-    refshape::io::RemoveRegisteredTemporaries();  // any a destructor on the way did not remove
-    std::cerr << "refshape: interrupted by " << (e.signal == SIGTERM ? "SIGTERM" : "SIGINT")
-              << "; nothing half-written is left\n";
-    return e.ExitCode();
-  } catch (const refshape::io::InputError& e) {
-    std::cerr << "refshape: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    // Also a full disk: "<path>: write failed: ... (disk full?)", with nothing left half-written.
-    std::cerr << "refshape: failed: " << e.what() << "\n";
-    return kExitRunFailed;
-  } catch (...) {
-    std::cerr << "refshape: failed: unknown error\n";
-    return kExitRunFailed;
-  }
+  });
 }
 }  // namespace
 

@@ -29,10 +29,11 @@ class ReproduceCommand final : public Command {
     return sub;
   }
 
-  int Run(const CommandContext& context) override {
+  int Run(const CommandContext&) override {
     options_.video = !no_video_;
     options_.scope = full_ ? experiments::ProtocolScope::kFull : experiments::ProtocolScope::kDefault;
-    options_.run_point = context.main;  // its sweeps fork their runs (sweep_command.h)
+    // Its sweeps fork their runs, each calling the library's run of a point (sweep_launch.h).
+    options_.run_point = experiments::RunPointInThisProcess(kVersion, kGitRevision);
     options_.tool_version = std::string(kVersion) + " (" + kGitRevision + ")";
     return experiments::Reproduce(options_);
   }

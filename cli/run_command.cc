@@ -20,19 +20,12 @@
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/writer.h"
 #include "refshape/sim/scenario.h"
-#include "refshape/sim/simulation.h"
+#include "refshape/sim/run_point.h"
 #include "version.h"
 
 namespace refshape::cli {
 namespace {
 namespace fs = std::filesystem;
-
-std::string Num(double v, const char* fmt) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
 
 // runs/<stem> if nothing is there, else the first free runs/<stem>-N: neither a folder nor a
 // temporary of a writer still at work (io/temporary.h) holds that name.
@@ -76,21 +69,14 @@ class RunCommand final : public Command {
     }
     const fs::path out =
         out_.empty() ? NewRunFolder("runs", fs::path(scenario_).stem().string()) : fs::path(out_);
-    // The output before the work: refused now (exit 2, nothing touched) rather than after the run.
-    io::CheckOutput(out, run_folder::RunFolderOutput({scenario_}));
-    run_folder::RunInfo info;
-    info.tool_version = kVersion;
-    info.git_revision = kGitRevision;
-    info.command_line = context.command_line;
-    const sim::SimulationResult r = sim::RunScenario(scenario, out, info);
-    const run_folder::RunMetrics& m = r.metrics;
-    std::fprintf(stderr,
-                 "refshape run: %s, %s: peak force %s N (peak_force_true_sensors), displacement %s m "
-                 "(disp_3d_from_detect), "
-                 "recontacts %d, %.2f s simulated in %.2f s (%.1fx real time) -> %s\n",
-                 std::string(sim::StrategyTypeName(scenario.strategy.type)).c_str(), r.status.c_str(), Num(m.true_sensors.norm, "%.3f").c_str(),
-                 Num(m.disp_3d_from_detect, "%.4f").c_str(), m.recontacts, r.simulated_time,
-                 r.wall_time, r.wall_time > 0 ? r.simulated_time / r.wall_time : 0.0, out.c_str());
+    // The one run of a point (sim/run_point.h, as each point of a sweep): the output checked
+    // before the work (exit 2, nothing touched), the run, its folder and its report line.
+    sim::RunPointOptions options;
+    options.info.tool_version = kVersion;
+    options.info.git_revision = kGitRevision;
+    options.info.command_line = context.command_line;
+    options.inputs = {scenario_};
+    const sim::SimulationResult r = sim::RunPoint(scenario, out, options);
     if (video_) {
       RenderCommandOptions v = render_;
       v.run_dir = out.string();
@@ -98,7 +84,7 @@ class RunCommand final : public Command {
       RunRenderCommand(v);
       run_folder::AddToManifest(out, {"video.mp4"});  // the folder stays exactly what it lists
     }
-    return r.ok() ? 0 : 1;
+    return sim::RunPointExitCode(r);
   }
 
  private:

@@ -1,14 +1,15 @@
 // `refshape sweep SWEEP.yaml [--jobs N] [--out DIR] [--yes] [--plan | --shard I/N | --merge]
 // [--runner fork|exec] [--engine slurm [--tasks N] [--throttle T] [--sbatch ARG]... [--wait]]`: every point of a sweep,
-// in parallel, resumable; or one step of a scale-out (experiments/sweep/sweep_command.h,
+// in parallel, resumable; or one step of a scale-out (experiments/include/refshape/experiments/sweep/sweep_engine.h,
 // slurm_engine.h).
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
 
 #include "command.h"
+#include "refshape/experiments/sweep/sweep_engine.h"
 #include "refshape/io/stop_signal.h"
-#include "refshape/experiments/sweep/sweep_command.h"
+#include "version.h"
 
 namespace refshape::cli {
 namespace {
@@ -65,15 +66,15 @@ class SweepCommand final : public Command {
     return sub;
   }
 
-  int Run(const CommandContext& context) override {
-    options_.run_point = context.main;
-    const int rc = experiments::RunSweepCommand(options_);
+  int Run(const CommandContext&) override {
+    options_.run_point = experiments::RunPointInThisProcess(kVersion, kGitRevision);
+    const int rc = experiments::RunSweep(options_);
     if (rc == experiments::kSweepExitInterrupted) io::ThrowInterrupted();  // exit 130 / 143
     return rc;
   }
 
  private:
-  experiments::SweepCommandOptions options_;
+  experiments::SweepOptions options_;
 };
 
 }  // namespace

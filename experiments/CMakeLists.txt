@@ -1,5 +1,5 @@
 # refshape::experiments — what is built from many runs: the sweep engine (`refshape sweep`: expansion,
-# child runs, resume, summary; sweep/sweep_command.h) and the paper reproduction (`refshape reproduce`:
+# child runs, resume, summary; sweep/sweep_engine.h) and the paper reproduction (`refshape reproduce`:
 # the suite's sweeps, the figure data, the report, the video; reproduce/reproduce.h) and the analysis
 # of one's own runs and sweeps (`refshape plot`, `refshape compare`; analysis/).
 add_library(refshape_experiments
@@ -8,7 +8,11 @@ add_library(refshape_experiments
   src/sweep/summary_stats.cc
   src/sweep/child_process.cc
   src/sweep/folder_lock.cc
-  src/sweep/sweep_command.cc
+  src/sweep/sweep_plan.cc
+  src/sweep/sweep_resume.cc
+  src/sweep/sweep_launch.cc
+  src/sweep/sweep_summary.cc
+  src/sweep/sweep_engine.cc
   src/sweep/slurm_engine.cc
   src/reproduce/claims.cc
   src/reproduce/protocol.cc

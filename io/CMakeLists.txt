@@ -19,7 +19,8 @@ add_library(refshape_io
   src/stop_signal.cc
   src/temporary.cc
   src/output_path.cc
-  src/decimal_print.cc)
+  src/decimal_print.cc
+  src/command_exit.cc)
 add_library(refshape::io ALIAS refshape_io)
 target_include_directories(refshape_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(refshape_io PUBLIC refshape::text yaml-cpp Eigen3::Eigen PRIVATE refshape::warnings)

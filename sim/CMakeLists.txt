@@ -16,7 +16,8 @@ add_library(refshape_sim
   src/trajectory.cc
   src/tick_strategy.cc
   src/tick_loop.cc
-  src/simulation.cc)
+  src/simulation.cc
+  src/run_point.cc)
 add_library(refshape::sim ALIAS refshape_sim)
 target_include_directories(refshape_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(refshape_sim PRIVATE REFSHAPE_DATA_DIR="${PROJECT_SOURCE_DIR}")

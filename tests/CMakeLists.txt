@@ -32,7 +32,7 @@ refshape_add_test(strategy_alloc_tests
 
 refshape_add_test(io_tests
   SOURCES io/yaml_reader_test.cc io/csv_test.cc io/config_archive_test.cc io/output_path_test.cc
-          io/decimal_print_test.cc
+          io/decimal_print_test.cc io/command_exit_test.cc
   LIBS refshape::io)
 
 # The run folder: record, metrics, scene, writer, manifest, reader.

@@ -61,7 +61,7 @@ TEST(SweepCli, TheSameSweepTwiceGivesByteIdenticalSummariesAndTimingApart) {
   EXPECT_EQ(with_time, 2);
 }
 
-// The fork runner (a forked child per point calling refshape's main, the robot loaded once in the
+// The fork runner (a forked child per point calling the library's run of a point, the robot loaded once in the
 // sweep) and the exec runner (a new `refshape run` process per point) give the same results.
 TEST(SweepCli, ForkAndExecRunnersGiveByteIdenticalSummariesAndMetrics) {
   ScratchDir d("sweep_runners");
@@ -86,6 +86,26 @@ TEST(SweepCli, ForkAndExecRunnersGiveByteIdenticalSummariesAndMetrics) {
     // The forked child reports as `refshape run` does, into the run's log.
     EXPECT_NE(d.Read(std::string("fork/runs/") + run + ".log").find("refshape run: "), std::string::npos)
         << run;
+    // It runs the point through the same library call as `refshape run` (sim/run_point.h), and its
+    // manifest records what the exec runner's process records: the version, the revision and the
+    // command line `EXE run POINT.yaml --out RUN` (only the folder differs).
+    auto field = [](const std::string& manifest, const std::string& key) {
+      const std::string open = "\"" + key + "\": \"";
+      const std::size_t at = manifest.find(open);
+      if (at == std::string::npos) return std::string("<no " + key + ">");
+      const std::size_t from = at + open.size();
+      return manifest.substr(from, manifest.find('"', from) - from);
+    };
+    const std::string exec_manifest = d.Read(std::string("exec/runs/") + run + "/manifest.json");
+    const std::string fork_manifest = d.Read(std::string("fork/runs/") + run + "/manifest.json");
+    for (const char* key : {"version", "git_revision"})
+      EXPECT_EQ(field(fork_manifest, key), field(exec_manifest, key)) << run << " " << key;
+    std::string exec_command = field(exec_manifest, "command_line");
+    for (std::size_t at; (at = exec_command.find("/exec/")) != std::string::npos;) exec_command.replace(at, 6, "/fork/");
+    EXPECT_EQ(field(fork_manifest, "command_line"), exec_command) << run;
+    EXPECT_NE(exec_command.find(std::string(" run ") + (d / "fork" / "points" / run).string() + ".yaml --out "),
+              std::string::npos)
+        << exec_command;
   }
   const CliResult bad = RunRefshape({"sweep", (d / "s.yaml").string(), "--out", (d / "bad").string(),
                                      "--runner", "thread"});

@@ -1,4 +1,4 @@
-// The sweep folder as many processes on many hosts share it (experiments/sweep/sweep_command.h,
+// The sweep folder as many processes on many hosts share it (experiments/sweep/sweep_engine.h,
 // folder_lock.h), against the fake `refshape run` of fake_runner.cc:
 //   - ownership inside the folder: a damaged run folder that holds a file refshape did not write is
 //     never removed (exit 2 naming it, nothing touched);
@@ -30,7 +30,7 @@
 #include "refshape/experiments/sweep/child_process.h"
 #include "refshape/experiments/sweep/folder_lock.h"
 #include "refshape/experiments/sweep/slurm_engine.h"
-#include "refshape/experiments/sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_engine.h"
 #include "sweep_test_util.h"
 
 namespace refshape::experiments {
@@ -94,9 +94,9 @@ class ClusterTest : public ::testing::Test {
     WriteText(dir_ / "s.yaml", "base: base.yaml\nset: {record.pose_rate: 0}\naxes:\n"
                                "  - {key: strategy.shaper.k, values: " + k_values + "}\n");
   }
-  SweepCommandOptions Options(SweepAction action = SweepAction::kRun, const std::string& shard = "",
+  SweepOptions Options(SweepAction action = SweepAction::kRun, const std::string& shard = "",
                               const fs::path& out = {}) const {
-    SweepCommandOptions o;
+    SweepOptions o;
     o.sweep_file = (dir_ / "s.yaml").string();
     o.out = (out.empty() ? dir_ / "out" : out).string();
     o.jobs = 2;
@@ -107,12 +107,12 @@ class ClusterTest : public ::testing::Test {
     return o;
   }
   fs::path out() const { return dir_ / "out"; }
-  // RunSweepCommand with its stderr.
-  int Run(const SweepCommandOptions& o, std::string* err) const {
+  // RunSweep with its stderr.
+  int Run(const SweepOptions& o, std::string* err) const {
     ::testing::internal::CaptureStderr();
     int rc = -1;
     try {
-      rc = RunSweepCommand(o);
+      rc = RunSweep(o);
     } catch (...) {
       *err = ::testing::internal::GetCapturedStderr();
       throw;
@@ -120,9 +120,9 @@ class ClusterTest : public ::testing::Test {
     *err = ::testing::internal::GetCapturedStderr();
     return rc;
   }
-  std::string Refused(const SweepCommandOptions& o) const {
+  std::string Refused(const SweepOptions& o) const {
     try {
-      RunSweepCommand(o);
+      RunSweep(o);
     } catch (const io::InputError& e) {
       return e.what();
     }
@@ -139,14 +139,14 @@ class OwnershipTest : public ClusterTest {
   void MakeDamagedSweep() {
     SweepFile("[5, 10, 20, 30]");
     FakeRunEnv env(log_);
-    ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+    ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
     for (const char* run : {"0001", "0002"}) fs::resize_file(out() / "runs" / run / "timeseries.csv", 10);
   }
   // A resume (local, merge or shard) is refused naming `foreign`; nothing in the folder changed.
   void ExpectRefusedNaming(const fs::path& foreign) {
     const auto before = Listing(out());
     FakeRunEnv env(log_);
-    for (const SweepCommandOptions& o :
+    for (const SweepOptions& o :
          {Options(), Options(SweepAction::kMerge), Options(SweepAction::kShard, "0/1")}) {
       const std::string what = Refused(o);
       EXPECT_NE(what.find(foreign.string()), std::string::npos) << what;
@@ -225,10 +225,10 @@ TEST_F(ClusterTest, AMergeBetweenShardsChangesNoShardsPoints) {
   std::string err;
   ASSERT_EQ(Run(Options(SweepAction::kPlan), &err), kSweepExitOk);
   EXPECT_NE(err.find("(submission 1)"), std::string::npos) << err;
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "1/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "1/2")), kSweepExitOk);
   EXPECT_EQ(Run(Options(SweepAction::kMerge), &err), kSweepExitRunsFailed);
   EXPECT_EQ(LinesOf(out() / "unfinished.txt"), (std::vector<std::string>{"0", "2", "4", "6", "8", "10"}));
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/2")), kSweepExitOk);
   EXPECT_EQ(Run(Options(SweepAction::kMerge), &err), kSweepExitOk) << err;
   EXPECT_NE(err.find("12 ok, 0 diverged, 0 failed, 0 not run"), std::string::npos) << err;
   EXPECT_EQ(CountPrefix(log_, "start"), 12);  // each point once
@@ -244,17 +244,17 @@ TEST_F(ClusterTest, AMergeBetweenShardsChangesNoShardsPoints) {
 TEST_F(ClusterTest, AShardKeepsItsSubmissionsListWhenANewPlanIsMade) {
   SweepFile("[5, 10, 20, 30, 40, 50]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/3")), kSweepExitOk);  // 0, 3
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);         // 1 2 4 5
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/3")), kSweepExitOk);  // 0, 3
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);         // 1 2 4 5
   EXPECT_EQ(LinesOf(out() / "submissions" / "2.txt").size(), 5u);  // a comment + 4 points
-  SweepCommandOptions old = Options(SweepAction::kShard, "1/3");
+  SweepOptions old = Options(SweepAction::kShard, "1/3");
   old.submission = 1;  // its list: 0..5, entries 1 and 4
-  ASSERT_EQ(RunSweepCommand(old), kSweepExitOk);
+  ASSERT_EQ(RunSweep(old), kSweepExitOk);
   EXPECT_EQ(CountPrefix(log_, "start 0001"), 1);
   EXPECT_EQ(CountPrefix(log_, "start 0004"), 1);
   EXPECT_EQ(CountPrefix(log_, "start"), 4);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/1")), kSweepExitOk);  // latest: 2, 5 left
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/1")), kSweepExitOk);  // latest: 2, 5 left
   EXPECT_EQ(CountPrefix(log_, "start"), 6);
   old.submission = 7;
   const std::string what = Refused(old);
@@ -266,13 +266,13 @@ TEST_F(ClusterTest, AShardKeepsItsSubmissionsListWhenANewPlanIsMade) {
 TEST_F(ClusterTest, ALocalSweepKeepsUnfinishedTxtTrueToItsSummary) {
   SweepFile("[5, 7, 20]");  // k = 7 fails
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
   EXPECT_EQ(LinesOf(out() / "unfinished.txt"), (std::vector<std::string>{"0", "1", "2"}));
-  EXPECT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  EXPECT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   EXPECT_EQ(LinesOf(out() / "unfinished.txt"), std::vector<std::string>{"1"});
   // A folder never planned gets none (nothing shares it out).
   const fs::path plain = dir_ / "plain";
-  EXPECT_EQ(RunSweepCommand(Options(SweepAction::kRun, "", plain)), kSweepExitRunsFailed);
+  EXPECT_EQ(RunSweep(Options(SweepAction::kRun, "", plain)), kSweepExitRunsFailed);
   EXPECT_FALSE(fs::exists(plain / "unfinished.txt"));
 }
 
@@ -281,7 +281,7 @@ TEST_F(ClusterTest, ALocalSweepKeepsUnfinishedTxtTrueToItsSummary) {
 TEST_F(ClusterTest, EveryHolderIsRecordedAndTheLiveOnesAreNamed) {
   SweepFile("[5, 10]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
   // The finished plan left .sweep.lock naming it; that is not a holder now.
   WriteText(out() / ".sweep.lock", "6261 vm-that-planned\n");
   // Two shards hold the lock: one of this host (a live process), one of another host.
@@ -323,7 +323,7 @@ TEST_F(ClusterTest, EveryHolderIsRecordedAndTheLiveOnesAreNamed) {
     EXPECT_EQ(CountSubstring(what, "allowed:"), 1) << what;
   }
   // A shard beside them is fine, and records itself while it runs; its record goes when it ends.
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "1/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "1/2")), kSweepExitOk);
   EXPECT_EQ(here.Records().size(), 3u);  // shard 0/2, node2, the dead one (an exclusive holder cleans)
   live.Signal(SIGKILL);
   while (!live.Poll()) ::usleep(1000);
@@ -349,7 +349,7 @@ TEST_F(ClusterTest, AnExclusiveHolderIsNamedToAShardAndRemovesDeadRecords) {
             "role: sweep\nhost: " + FolderLock::HostName() + "\npid_namespace: " + io::PidNamespace() +
                 "\npid: " + std::to_string(dead.pid) + "\nstart: " + std::to_string(dead.start + 1) +
                 "\nboot: " + dead.boot + "\nsince: 2026-12-25T08:00:00Z\n");
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_TRUE(FolderLock::RecordsIn(out()).empty());
 }
 
@@ -358,7 +358,7 @@ TEST_F(ClusterTest, AnExclusiveHolderIsNamedToAShardAndRemovesDeadRecords) {
 TEST_F(ClusterTest, AShardWaitsForAMergeToEndButIsRefusedBesideASweep) {
   SweepFile("[5, 10]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
   std::optional<FolderLock> merge(std::in_place, out());
   ASSERT_TRUE(merge->TryLock());
   merge->Register("sweep");
@@ -398,7 +398,7 @@ TEST_F(ClusterTest, AShardWaitsForAMergeToEndButIsRefusedBesideASweep) {
 TEST_F(ClusterTest, AnotherHostsLeftoversAreKeptNamedAndRemovedByCleanHost) {
   SweepFile("[5, 10, 20]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
   io::ProcessIdentity node9 = io::ThisProcess();
   node9.host = io::HostToken("node9");
   node9.pid = 4242;
@@ -414,8 +414,8 @@ TEST_F(ClusterTest, AnotherHostsLeftoversAreKeptNamedAndRemovedByCleanHost) {
   EXPECT_NE(err.find("run 0001 is being computed by another process (on another host"), std::string::npos) << err;
   EXPECT_NE(err.find("1 left to the process computing them"), std::string::npos) << err;
   EXPECT_EQ(CountPrefix(log_, "start 0001"), 0);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/3")), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "2/3")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/3")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "2/3")), kSweepExitOk);
   // The merge keeps it and says whose it is and what removes it.
   EXPECT_EQ(Run(Options(SweepAction::kMerge), &err), kSweepExitRunsFailed);
   EXPECT_TRUE(fs::exists(left));
@@ -423,7 +423,7 @@ TEST_F(ClusterTest, AnotherHostsLeftoversAreKeptNamedAndRemovedByCleanHost) {
   EXPECT_NE(err.find("1 of host node9 (" + node9.host + ")"), std::string::npos) << err;
   EXPECT_NE(err.find("--clean-host HOST"), std::string::npos) << err;
   // This host is not another host; then node9's leftovers go.
-  SweepCommandOptions clean = Options(SweepAction::kCleanHost);
+  SweepOptions clean = Options(SweepAction::kCleanHost);
   clean.clean_host = FolderLock::HostName();
   EXPECT_NE(Refused(clean).find("is this host"), std::string::npos);
   clean.clean_host = "node9";
@@ -432,21 +432,21 @@ TEST_F(ClusterTest, AnotherHostsLeftoversAreKeptNamedAndRemovedByCleanHost) {
   EXPECT_FALSE(fs::exists(left));
   EXPECT_TRUE(FolderLock::RecordsIn(out()).empty());
   // Then the point runs and the sweep completes.
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "1/3")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "1/3")), kSweepExitOk);
   EXPECT_EQ(Run(Options(SweepAction::kMerge), &err), kSweepExitOk) << err;
 }
 
 TEST_F(ClusterTest, AShardSkipsAPointALiveProcessIsComputingAndOneAnotherShardFinished) {
   SweepFile("[5, 10, 20]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
   ChildProcess other({"/bin/sleep", "30"}, dir_ / "sleep.log");
   const fs::path busy = out() / "runs" / io::TemporaryName("0002", "partial", *io::ProcessOnThisHost(other.pid()));
   fs::create_directories(busy);
   // Point 0 finished by "another shard" after this one planned its work: kept, not run again.
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/3")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/3")), kSweepExitOk);
   std::string err;
-  SweepCommandOptions all = Options(SweepAction::kShard, "0/1");
+  SweepOptions all = Options(SweepAction::kShard, "0/1");
   all.jobs = 1;
   EXPECT_EQ(Run(all, &err), kSweepExitOk) << err;
   EXPECT_NE(err.find("run 0002 is being computed by another process (pid " + std::to_string(other.pid())),
@@ -467,14 +467,14 @@ TEST_F(ClusterTest, TwoProcessesOfOneShardLeaveEachOthersClaimedPointsAlone) {
   // point 0, on a loaded CI host too. Which of the two then computes point 1 depends on that start;
   // either way it is computed once and the other names it as being computed.
   FakeRunEnv env(log_, 1500);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
   ::setenv("SWEEP_DRIVER_SHARD", "0/1", 1);
   ChildProcess first({SWEEP_DRIVER, (dir_ / "s.yaml").string(), out().string(), "1", SWEEP_FAKE_RUNNER},
                      dir_ / "driver.log");
   ::unsetenv("SWEEP_DRIVER_SHARD");
   for (int k = 0; k < 1000 && CountPrefix(log_, "start 0000") == 0; ++k) ::usleep(10000);
   ASSERT_EQ(CountPrefix(log_, "start 0000"), 1);
-  SweepCommandOptions again = Options(SweepAction::kShard, "0/1");
+  SweepOptions again = Options(SweepAction::kShard, "0/1");
   again.jobs = 1;
   std::string err;
   EXPECT_EQ(Run(again, &err), kSweepExitOk) << err;
@@ -503,10 +503,10 @@ TEST_F(ClusterTest, TwoProcessesOfOneShardLeaveEachOthersClaimedPointsAlone) {
 TEST_F(ClusterTest, TheMergeNamesAPointComputedTwiceAtOnceAndItsSummaryIsUnaffected) {
   SweepFile("[5, 10, 20, 30]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kRun, "", dir_ / "local")), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/2")), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "1/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kRun, "", dir_ / "local")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "1/2")), kSweepExitOk);
   // The requeued copy of shard 1/2 on another host: it ran point 1 while the original did.
   std::string original;
   for (const auto& e : fs::directory_iterator(out() / "shards"))
@@ -532,8 +532,8 @@ TEST_F(ClusterTest, TheMergeNamesAPointComputedTwiceAtOnceAndItsSummaryIsUnaffec
 TEST_F(ClusterTest, AShardFileIsNamedUniquelyAndExistsEvenWhenNothingRan) {
   SweepFile("[5, 10]");
   FakeRunEnv env(log_);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kPlan)), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Options(SweepAction::kShard, "0/1")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options(SweepAction::kShard, "0/1")), kSweepExitOk);
   std::string err;
   ASSERT_EQ(Run(Options(SweepAction::kShard, "0/1"), &err), kSweepExitOk);  // every point done
   const std::string tail = " -> ";
@@ -566,7 +566,7 @@ TEST_F(ClusterTest, DryRunWritesTheJobScriptsWithTheUsersLinesAndPrintsTheSbatch
   const char* path = std::getenv("PATH");
   const std::string old = path ? path : "";
   ::setenv("PATH", (dir_ / "no-slurm-here").c_str(), 1);  // no sbatch: a dry run does not need it
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.engine = "slurm";
   o.dry_run = true;
   o.tasks = 2;
@@ -613,7 +613,7 @@ TEST_F(ClusterTest, ProgressOnANonTerminalIsALineEveryTenthOfTheRunsNotOneARun) 
   EXPECT_LE(lines, 12) << err;  // 40 runs: every 4th, the failed one, the last
   EXPECT_NE(err.find("sweep: [40/40]"), std::string::npos) << err;
   EXPECT_NE(err.find("run 0038 failed: exit code 3"), std::string::npos) << err;
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.progress_seconds = 0;
   EXPECT_NE(Refused(o).find("--progress-seconds"), std::string::npos);
 }
@@ -627,7 +627,7 @@ TEST_F(ClusterTest, ScaleOutMessagesNameTheOptionAtFaultAndSayAllowedOnce) {
   EXPECT_NE(what.find("argument '--shard': value '2/2' is not a shard; allowed: I/N with whole numbers 0 <= I < N"),
             std::string::npos)
       << what;
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.tasks = 3;
   what = Refused(o);
   EXPECT_NE(what.find("argument '--tasks': value '3' needs --engine slurm"), std::string::npos) << what;

@@ -2,20 +2,20 @@
 // sweep:
 //   sweep_driver SWEEP.yaml OUT_DIR JOBS RUNNER [GRACE_S]
 // With SWEEP_DRIVER_SHARD=I/N in the environment it runs that shard instead (--shard I/N).
-// Exit codes as RunSweepCommand (2 for bad input, with the one-line message on stderr).
+// Exit codes as RunSweep (2 for bad input, with the one-line message on stderr).
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 
 #include "refshape/io/input_error.h"
-#include "refshape/experiments/sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_engine.h"
 
 int main(int argc, char** argv) {
   if (argc != 5 && argc != 6) {
     std::fprintf(stderr, "usage: sweep_driver SWEEP.yaml OUT_DIR JOBS RUNNER [GRACE_S]\n");
     return 2;
   }
-  refshape::experiments::SweepCommandOptions o;
+  refshape::experiments::SweepOptions o;
   o.sweep_file = argv[1];
   o.out = argv[2];
   o.jobs = std::atoi(argv[3]);
@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     o.shard = shard;
   }
   try {
-    return refshape::experiments::RunSweepCommand(o);
+    return refshape::experiments::RunSweep(o);
   } catch (const refshape::io::InputError& e) {
     std::fprintf(stderr, "refshape: error: %s\n", e.what());
     return 2;

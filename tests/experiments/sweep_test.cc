@@ -1,8 +1,8 @@
-// The sweep engine (experiments/sweep/sweep_command.h) end to end, against the fake `refshape run` of
+// The sweep engine (experiments/sweep/sweep_engine.h) end to end, against the fake `refshape run` of
 // fake_runner.cc: summary contents, failing, diverging, crashing and hanging runs, resume, SIGTERM,
 // SIGKILL of the sweep itself (and of its runs in the middle of writing) followed by a restart, and
 // earlier run folders that were damaged afterwards (detected, reported, run again).
-#include "refshape/experiments/sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_engine.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -183,8 +183,8 @@ class SweepTest : public ::testing::Test {
     return dir_ / "s.yaml";
   }
 
-  SweepCommandOptions Options(int jobs = 2) const {
-    SweepCommandOptions o;
+  SweepOptions Options(int jobs = 2) const {
+    SweepOptions o;
     o.sweep_file = (dir_ / "s.yaml").string();
     o.out = (dir_ / "out").string();
     o.jobs = jobs;
@@ -227,7 +227,7 @@ class SweepTest : public ::testing::Test {
 TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
   SweepFile("[5, 10, 20]", "[0.1, 0.3]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
 
   std::vector<std::string> header;
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv", &header);
@@ -286,7 +286,7 @@ TEST_F(SweepTest, TinySweepWritesEveryRunAndACompleteSummary) {
 TEST_F(SweepTest, FailingAndDivergingRunsAreRecordedAndTheOthersComplete) {
   SweepFile("[5, 7, 13, 10]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0].at("status"), "ok");
@@ -303,7 +303,7 @@ TEST_F(SweepTest, FailingAndDivergingRunsAreRecordedAndTheOthersComplete) {
 TEST_F(SweepTest, ACrashingRunIsRecordedWithItsSignal) {
   SweepFile("[666, 5]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].at("status").rfind("failed: signal SIGSEGV", 0), 0u) << rows[0].at("status");
@@ -316,7 +316,7 @@ TEST_F(SweepTest, ARunOverTheTimeoutIsKilledEvenIfItIgnoresSigterm) {
   SweepFile("[999, 5]", "", "timeout: 0.3\n");
   FakeEnv env(log_, 0, 0, /*ignore_term=*/true);
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_LT(took, 3.0);  // 0.3 s timeout + 0.3 s grace, then SIGKILL
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
@@ -326,8 +326,10 @@ TEST_F(SweepTest, ARunOverTheTimeoutIsKilledEvenIfItIgnoresSigterm) {
   EXPECT_FALSE(HasPartials(out() / "runs"));
 }
 
-// What refshape's main is to the fork runner: the fake's main, with the argv exec would pass.
-int CallFake(const std::vector<std::string>& args) {
+// What the library's run of a point is to the fork runner: the fake's main, with the argv exec
+// would pass.
+int CallFake(const PointRun& point) {
+  const std::vector<std::string>& args = point.argv;
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -338,17 +340,17 @@ TEST_F(SweepTest, ForkRunnerGivesTheExecRunnersSummaryByteForByte) {
   // ok, failed (exit 3), diverged (exit 1 with a folder), crashed (SIGSEGV), ok; two velocities.
   SweepFile("[5, 7, 13, 666, 10]", "[0.1, 0.3]");
   FakeEnv env(log_, 0);
-  SweepCommandOptions exec = Options();
+  SweepOptions exec = Options();
   exec.out = (dir_ / "exec").string();
   exec.runner = "exec";
   exec.run_point = CallFake;  // ignored by the exec runner
-  SweepCommandOptions fork = Options();
+  SweepOptions fork = Options();
   fork.out = (dir_ / "fork").string();
   fork.runner = "fork";
   fork.run_point = CallFake;
-  ASSERT_EQ(RunSweepCommand(exec), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(exec), kSweepExitRunsFailed);
   const int exec_starts = CountLines(log_, "start");
-  ASSERT_EQ(RunSweepCommand(fork), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(fork), kSweepExitRunsFailed);
   EXPECT_EQ(CountLines(log_, "start"), 2 * exec_starts);  // every fork point ran the fake
   const std::string summary = ReadText(dir_ / "exec" / "summary.csv");
   ASSERT_FALSE(summary.empty());
@@ -367,14 +369,15 @@ TEST_F(SweepTest, ForkRunnerGivesTheExecRunnersSummaryByteForByte) {
 TEST_F(SweepTest, ForkRunnerRecordsAChildThatAbortsOrThrowsAndGoesOn) {
   SweepFile("[5, 10, 20]");
   FakeEnv env(log_, 0);
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.runner = "fork";
-  o.run_point = [](const std::vector<std::string>& args) -> int {
+  o.run_point = [](const PointRun& point) -> int {
+    const std::vector<std::string>& args = point.argv;
     if (args.at(2).find("0000.yaml") != std::string::npos) std::abort();
     if (args.at(2).find("0001.yaml") != std::string::npos) throw std::runtime_error("thrown in the child");
-    return CallFake(args);
+    return CallFake(point);
   };
-  ASSERT_EQ(RunSweepCommand(o), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(o), kSweepExitRunsFailed);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[0].at("status").rfind("failed: signal SIGABRT", 0), 0u) << rows[0].at("status");
@@ -387,11 +390,11 @@ TEST_F(SweepTest, ForkRunnerRecordsAChildThatAbortsOrThrowsAndGoesOn) {
 TEST_F(SweepTest, ForkRunnerKillsAChildOverTheTimeoutEvenIfItIgnoresSigterm) {
   SweepFile("[999, 5]", "", "timeout: 0.3\n");
   FakeEnv env(log_, 0, 0, /*ignore_term=*/true);
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.runner = "fork";
   o.run_point = CallFake;
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(RunSweepCommand(o), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(o), kSweepExitRunsFailed);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_LT(took, 3.0);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
@@ -403,10 +406,10 @@ TEST_F(SweepTest, ForkRunnerKillsAChildOverTheTimeoutEvenIfItIgnoresSigterm) {
 
 TEST_F(SweepTest, AnUnknownRunnerIsBadInput) {
   SweepFile("[5]");
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.runner = "thread";
   try {
-    RunSweepCommand(o);
+    RunSweep(o);
     FAIL() << "no error";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("'--runner'"), std::string::npos) << e.what();
@@ -496,7 +499,7 @@ TEST_F(SweepTest, AForkedChildsExitLeavesTheSweepsLockHeld) {
 TEST_F(SweepTest, ResumeRedoesOnlyWhatIsMissingAndCleansTempFolders) {
   SweepFile("[5, 10, 20, 40]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   ASSERT_EQ(CountLines(log_, "start"), 4);
   // Make it look as if the sweep had stopped during runs 1 and 3: one had not started, the other
   // was being assembled.
@@ -504,7 +507,7 @@ TEST_F(SweepTest, ResumeRedoesOnlyWhatIsMissingAndCleansTempFolders) {
   fs::remove_all(out() / "runs" / "0003");
   fs::create_directories(out() / "runs" / ".0003.partial-12345");
   WriteText(out() / "runs" / ".0003.partial-12345" / "metrics.json", "{");
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 6);
   EXPECT_EQ(CountLines(log_, "start 0000"), 1);
   EXPECT_EQ(CountLines(log_, "start 0001"), 2);
@@ -515,15 +518,15 @@ TEST_F(SweepTest, ResumeRedoesOnlyWhatIsMissingAndCleansTempFolders) {
   for (const Row& r : rows) EXPECT_EQ(r.at("status"), "ok");
   EXPECT_DOUBLE_EQ(Num(rows[3].at("peak_force_measured")), 4.0);
   // A third start has nothing left to do.
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 6);
 }
 
 TEST_F(SweepTest, FailedRunsAreRetriedOnResumeButDivergedOnesAreKept) {
   SweepFile("[7, 13]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   EXPECT_EQ(CountLines(log_, "start 0000"), 2);  // failed: no result, tried again
   EXPECT_EQ(CountLines(log_, "start 0001"), 1);  // diverged: a complete run folder
   EXPECT_EQ(ReadSummary(out() / "summary.csv")[1].at("status"), "diverged: fake divergence");
@@ -532,10 +535,10 @@ TEST_F(SweepTest, FailedRunsAreRetriedOnResumeButDivergedOnesAreKept) {
 TEST_F(SweepTest, ADifferentSweepOnTheSameFolderIsRefused) {
   SweepFile("[5, 10]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   SweepFile("[5, 11]");
   try {
-    RunSweepCommand(Options());
+    RunSweep(Options());
     FAIL() << "a different sweep was mixed into the folder";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("holds a different sweep: point 1 was 'record.pose_rate=0 "
@@ -547,7 +550,7 @@ TEST_F(SweepTest, ADifferentSweepOnTheSameFolderIsRefused) {
   // Same points, but the base scenario was edited after the runs.
   SweepFile("[5, 10]");
   WriteText(dir_ / "base.yaml", "seed: 4\n");
-  EXPECT_THROW(RunSweepCommand(Options()), io::InputError);
+  EXPECT_THROW(RunSweep(Options()), io::InputError);
   EXPECT_EQ(CountLines(log_, "start"), 2);
 }
 
@@ -557,7 +560,7 @@ TEST_F(SweepTest, AFolderThatIsNotASweepIsNotWrittenInto) {
   WriteText(out() / "thesis.tex", "precious");
   FakeEnv env(log_, 0);
   try {
-    RunSweepCommand(Options());
+    RunSweep(Options());
     FAIL() << "a sweep was written into a foreign folder";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("exists and is not a sweep folder"), std::string::npos);
@@ -569,7 +572,7 @@ TEST_F(SweepTest, AFolderThatIsNotASweepIsNotWrittenInto) {
 TEST_F(SweepTest, BadPointsStopTheSweepBeforeAnyRun) {
   SweepFile("[5, 10, -4]");
   FakeEnv env(log_, 0);
-  EXPECT_THROW(RunSweepCommand(Options()), io::InputError);
+  EXPECT_THROW(RunSweep(Options()), io::InputError);
   EXPECT_FALSE(fs::exists(out()));
   EXPECT_EQ(CountLines(log_, "start"), 0);
 }
@@ -646,7 +649,7 @@ TEST_F(SweepTest, SigtermAfterARunFinishedWritingKeepsItOkAndLeavesNoEmptyLog) {
   ::setenv("FAKE_RUN_LINGER_MS", "0", 1);
   ::setenv("FAKE_RUN_SILENT_SLEEP_MS", "0", 1);
   ::testing::internal::CaptureStderr();
-  const int rc = RunSweepCommand(Options());
+  const int rc = RunSweep(Options());
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(rc, kSweepExitOk) << err;
   EXPECT_NE(err.find("3 runs (1 already complete)"), std::string::npos) << err;
@@ -722,7 +725,7 @@ TEST_F(SweepTest, ASecondSweepOnABusyFolderIsRefused) {
   std::unique_ptr<ChildProcess> first = StartDriver(1);
   ASSERT_TRUE(WaitForLine("start 0000", 1, 10.0));
   try {
-    RunSweepCommand(Options());
+    RunSweep(Options());
     ADD_FAILURE() << "two sweeps ran on one folder";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("is in use by sweep on " + FolderLock::HostName() + " (pid " +
@@ -743,7 +746,7 @@ class DamagedRunTest : public SweepTest {
                    const std::string& reason) {
     SweepFile("[5, 10, 20]");
     FakeEnv env(log_, 0);
-    ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+    ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
     const fs::path run = out() / "runs" / "0001";
     auto snapshot = [&] {
       std::map<std::string, std::string> files;
@@ -755,7 +758,7 @@ class DamagedRunTest : public SweepTest {
     damage(run);
     ASSERT_NE(snapshot(), before) << "the damage was not done";
     ::testing::internal::CaptureStderr();
-    const int rc = RunSweepCommand(Options());
+    const int rc = RunSweep(Options());
     const std::string err = ::testing::internal::GetCapturedStderr();
     EXPECT_EQ(rc, kSweepExitOk) << err;
     const std::string line = "refshape sweep: run 0001 is not intact, it runs again: ";
@@ -822,7 +825,7 @@ TEST_F(SweepTest, ARunWhoseFolderDoesNotVerifyIsAFailureAndIsRedoneOnResume) {
   SweepFile("[5, 10]");
   FakeEnv env(log_, 0);
   ::setenv("FAKE_RUN_CORRUPT", "1", 1);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 2u);
   for (const Row& r : rows) {
@@ -831,7 +834,7 @@ TEST_F(SweepTest, ARunWhoseFolderDoesNotVerifyIsAFailureAndIsRedoneOnResume) {
     EXPECT_EQ(r.count("peak_force_measured"), 0u);  // no metrics were read: not even their columns
   }
   ::unsetenv("FAKE_RUN_CORRUPT");
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 4);
   ExpectEveryPointExactlyOnce(out(), {5, 10});
 }
@@ -853,7 +856,7 @@ TEST_F(SweepTest, AnInvalidCombinationIsRecordedAsFailedAndTheSweepGoesOn) {
             "  - {key: duration, values: [1, 100]}\n"
             "  - {key: physics.dt, values: [0.001, 0.00001]}\n");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options(1)), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options(1)), kSweepExitRunsFailed);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0].at("status"), "ok");
@@ -873,7 +876,7 @@ TEST_F(SweepTest, AnInvalidCombinationIsRecordedAsFailedAndTheSweepGoesOn) {
 TEST_F(SweepTest, TheRecordIsThePlanAndAnOldFormatRecordOfTheSamePointsIsAccepted) {
   SweepFile("[5, 10]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   const std::string record = ReadText(out() / "sweep.resolved.yaml");
   EXPECT_NE(record.find("format: refshape-sweep-2"), std::string::npos) << record;
   EXPECT_NE(record.find("points: 2"), std::string::npos) << record;
@@ -885,7 +888,7 @@ TEST_F(SweepTest, TheRecordIsThePlanAndAnOldFormatRecordOfTheSamePointsIsAccepte
       "  - {index: 0, overrides: [\"record.pose_rate=0\", \"strategy.shaper.k=5\"]}\n"
       "  - {index: 1, overrides: [\"record.pose_rate=0\", \"strategy.shaper.k=10\"]}\n";
   WriteText(out() / "sweep.resolved.yaml", old_record);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 2);  // nothing ran again
   EXPECT_EQ(ReadText(out() / "sweep.resolved.yaml"), record);
   // ... other points are a different sweep, named by the first difference.
@@ -894,7 +897,7 @@ TEST_F(SweepTest, TheRecordIsThePlanAndAnOldFormatRecordOfTheSamePointsIsAccepte
             "  - {index: 0, overrides: [\"record.pose_rate=0\", \"strategy.shaper.k=5\"]}\n"
             "  - {index: 1, overrides: [\"record.pose_rate=0\", \"strategy.shaper.k=11\"]}\n");
   try {
-    RunSweepCommand(Options());
+    RunSweep(Options());
     FAIL() << "an old record of other points was accepted";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("holds a different sweep: point 1 was 'record.pose_rate=0 "
@@ -906,7 +909,7 @@ TEST_F(SweepTest, TheRecordIsThePlanAndAnOldFormatRecordOfTheSamePointsIsAccepte
   WriteText(out() / "sweep.resolved.yaml", old_record);
   WriteText(dir_ / "base.yaml", "seed: 4\n");
   try {
-    RunSweepCommand(Options());
+    RunSweep(Options());
     FAIL() << "runs of an edited base were kept";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("was made from a different scenario"), std::string::npos)
@@ -1024,7 +1027,7 @@ TEST_F(SweepTest, CasesAndReplicatesWriteCaseColumnsAndStatisticsAndResume) {
   ::setenv("FAKE_RUN_SEED_METRIC", "1", 1);
   ::setenv("FAKE_RUN_FAIL_SEED", "4", 1);
   ::setenv("FAKE_RUN_DIVERGE_SEED", "6", 1);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   EXPECT_EQ(CountLines(log_, "start"), 16);
 
   std::vector<std::string> header;
@@ -1081,7 +1084,7 @@ TEST_F(SweepTest, CasesAndReplicatesWriteCaseColumnsAndStatisticsAndResume) {
 
   // Resume: only the failed runs run again (now ok); the diverged ones are kept.
   ::unsetenv("FAKE_RUN_FAIL_SEED");
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);  // the diverged runs remain
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);  // the diverged runs remain
   EXPECT_EQ(CountLines(log_, "start"), 20);
   for (std::size_t i = 1; i < 16; i += 4) EXPECT_EQ(CountLines(log_, "start " + RunName(i)), 2) << i;
   stats = ReadSummary(out() / "summary_stats.csv");
@@ -1096,18 +1099,18 @@ TEST_F(SweepTest, CasesAndReplicatesWriteCaseColumnsAndStatisticsAndResume) {
     EXPECT_EQ(r.at("ok") + r.at("diverged") + r.at("failed") + r.at("pending"), "3100");
   }
   // A third start has nothing left to run.
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
   EXPECT_EQ(CountLines(log_, "start"), 20);
 
   // Other replicates, or a case with other overrides, is another sweep: refused, nothing runs.
   const std::string text = ReadText(dir_ / "s.yaml");
   WriteText(dir_ / "s.yaml", text.substr(0, text.find("replicates")) + "replicates: 2\n");
-  EXPECT_THROW(RunSweepCommand(Options()), io::InputError);
+  EXPECT_THROW(RunSweep(Options()), io::InputError);
   std::string other = text;
   other.replace(other.find("k10: {strategy.shaper.k: 10}"), 28, "k10: {strategy.shaper.k: 11}");
   WriteText(dir_ / "s.yaml", other);
   try {
-    RunSweepCommand(Options());
+    RunSweep(Options());
     ADD_FAILURE() << "a sweep with another case was mixed into the folder";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("holds a different sweep: point 8 was 'record.pose_rate=0 "
@@ -1125,7 +1128,7 @@ TEST_F(SweepTest, CasesAndReplicatesWriteCaseColumnsAndStatisticsAndResume) {
 TEST_F(SweepTest, WithoutCasesOrReplicatesNothingChanges) {
   SweepFile("[5, 10]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_FALSE(fs::exists(out() / "summary_stats.csv"));
   std::vector<std::string> header;
   ReadSummary(out() / "summary.csv", &header);
@@ -1136,12 +1139,12 @@ TEST_F(SweepTest, WithoutCasesOrReplicatesNothingChanges) {
   EXPECT_EQ(record.find("replicates"), std::string::npos);
 }
 
-// ---- scale-out: --plan, --shard I/N, --merge (sweep_command.h)
+// ---- scale-out: --plan, --shard I/N, --merge (sweep_engine.h)
 
 class ShardTest : public SweepTest {
  protected:
-  SweepCommandOptions Step(SweepAction action, const std::string& shard = "") const {
-    SweepCommandOptions o = Options();
+  SweepOptions Step(SweepAction action, const std::string& shard = "") const {
+    SweepOptions o = Options();
     o.action = action;
     o.shard = shard;
     return o;
@@ -1174,7 +1177,7 @@ class ShardTest : public SweepTest {
 TEST_F(ShardTest, PlanRunsNothingAndListsEveryPointAsUnfinished) {
   SweepFile("[5, 10, 20]", "[0.1, 0.3]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kPlan)), kSweepExitOk);
   EXPECT_EQ(Lines(out() / "unfinished.txt"), (std::vector<std::string>{"0", "1", "2", "3", "4", "5"}));
   const std::vector<std::string> plan = Lines(out() / "plan.csv");
   ASSERT_EQ(plan.size(), 7u);
@@ -1191,15 +1194,15 @@ TEST_F(ShardTest, PlanRunsNothingAndListsEveryPointAsUnfinished) {
 TEST_F(ShardTest, ShardsThenMergeGiveTheLocalSweepsSummaryByteForByte) {
   SweepFile("[5, 10, 20, 30, 40, 50, 60, 70]");
   FakeEnv env(log_, 0);
-  SweepCommandOptions local = Options();
+  SweepOptions local = Options();
   local.out = (dir_ / "local").string();
-  ASSERT_EQ(RunSweepCommand(local), kSweepExitOk);
+  ASSERT_EQ(RunSweep(local), kSweepExitOk);
   const int local_runs = CountLines(log_, "done");
   ASSERT_EQ(local_runs, 8);
 
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kPlan)), kSweepExitOk);
   for (const char* shard : {"0/3", "1/3", "2/3"}) {
-    ASSERT_EQ(RunSweepCommand(Step(SweepAction::kShard, shard)), kSweepExitOk) << shard;
+    ASSERT_EQ(RunSweep(Step(SweepAction::kShard, shard)), kSweepExitOk) << shard;
     EXPECT_FALSE(fs::exists(out() / "summary.csv")) << shard;
   }
   EXPECT_EQ(CountLines(log_, "done"), local_runs + 8);
@@ -1208,12 +1211,12 @@ TEST_F(ShardTest, ShardsThenMergeGiveTheLocalSweepsSummaryByteForByte) {
   ASSERT_EQ(rows.size(), 8u);
   for (const auto& [i, statuses] : rows) EXPECT_EQ(statuses, std::vector<std::string>{"ok"}) << i;
   EXPECT_EQ(fs::exists(out() / "shards"), true);
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kMerge)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kMerge)), kSweepExitOk);
   EXPECT_EQ(ReadText(out() / "summary.csv"), ReadText(dir_ / "local" / "summary.csv"));
   EXPECT_EQ(Lines(out() / "unfinished.txt"), std::vector<std::string>{});
   ExpectEveryPointExactlyOnce(out(), {5, 10, 20, 30, 40, 50, 60, 70});
   // A merged folder is still a sweep folder: a local sweep on it finds everything done.
-  ASSERT_EQ(RunSweepCommand(Options()), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Options()), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "done"), local_runs + 8);
 }
 
@@ -1222,12 +1225,12 @@ TEST_F(ShardTest, ShardsThenMergeGiveTheLocalSweepsSummaryByteForByte) {
 TEST_F(ShardTest, AMissingShardIsNamedByTheMergeAndTheNextShardsRunExactlyIt) {
   SweepFile("[5, 10, 20, 30, 40, 50]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kPlan)), kSweepExitOk);
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kShard, "0/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kShard, "0/2")), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 3);
   for (const char* ran : {"start 0000", "start 0002", "start 0004"}) EXPECT_EQ(CountLines(log_, ran), 1);
   ::testing::internal::CaptureStderr();
-  const int rc = RunSweepCommand(Step(SweepAction::kMerge));
+  const int rc = RunSweep(Step(SweepAction::kMerge));
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(rc, kSweepExitRunsFailed);
   EXPECT_NE(err.find("3 ok, 0 diverged, 0 failed, 3 not run"), std::string::npos) << err;
@@ -1237,9 +1240,9 @@ TEST_F(ShardTest, AMissingShardIsNamedByTheMergeAndTheNextShardsRunExactlyIt) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(rows[i].at("status"), i % 2 ? "pending" : "ok") << i;
   EXPECT_EQ(Lines(out() / "unfinished.txt"), (std::vector<std::string>{"1", "3", "5"}));
 
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kShard, "0/1")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kShard, "0/1")), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 6);  // the three missing ones, nothing twice
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kMerge)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kMerge)), kSweepExitOk);
   ExpectEveryPointExactlyOnce(out(), {5, 10, 20, 30, 40, 50});
 }
 
@@ -1248,14 +1251,14 @@ TEST_F(ShardTest, AMissingShardIsNamedByTheMergeAndTheNextShardsRunExactlyIt) {
 TEST_F(ShardTest, AFailedRunFailsItsShardADivergedOneIsAResult) {
   SweepFile("[5, 7, 13, 10]");
   FakeEnv env(log_, 0);
-  SweepCommandOptions local = Options();
+  SweepOptions local = Options();
   local.out = (dir_ / "local").string();
-  ASSERT_EQ(RunSweepCommand(local), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(local), kSweepExitRunsFailed);
 
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kPlan)), kSweepExitOk);
-  EXPECT_EQ(RunSweepCommand(Step(SweepAction::kShard, "0/2")), kSweepExitOk);         // 5, 13
-  EXPECT_EQ(RunSweepCommand(Step(SweepAction::kShard, "1/2")), kSweepExitRunsFailed);  // 7, 10
-  EXPECT_EQ(RunSweepCommand(Step(SweepAction::kMerge)), kSweepExitRunsFailed);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kPlan)), kSweepExitOk);
+  EXPECT_EQ(RunSweep(Step(SweepAction::kShard, "0/2")), kSweepExitOk);         // 5, 13
+  EXPECT_EQ(RunSweep(Step(SweepAction::kShard, "1/2")), kSweepExitRunsFailed);  // 7, 10
+  EXPECT_EQ(RunSweep(Step(SweepAction::kMerge)), kSweepExitRunsFailed);
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[1].at("status"), "failed: exit code 3: fake_runner: boom at k = 7");
@@ -1263,10 +1266,10 @@ TEST_F(ShardTest, AFailedRunFailsItsShardADivergedOneIsAResult) {
   EXPECT_EQ(ReadText(out() / "summary.csv"), ReadText(dir_ / "local" / "summary.csv"));
   EXPECT_EQ(Lines(out() / "unfinished.txt"), std::vector<std::string>{"1"});
   // Run again, only the failed point runs (and fails again, with the same row).
-  EXPECT_EQ(RunSweepCommand(Step(SweepAction::kShard, "0/1")), kSweepExitRunsFailed);
+  EXPECT_EQ(RunSweep(Step(SweepAction::kShard, "0/1")), kSweepExitRunsFailed);
   EXPECT_EQ(CountLines(log_, "start 0001"), 3);  // local, shard 1/2, shard 0/1
   EXPECT_EQ(CountLines(log_, "start 0002"), 2);  // local, shard 0/2: the diverged one not again
-  EXPECT_EQ(RunSweepCommand(Step(SweepAction::kMerge)), kSweepExitRunsFailed);
+  EXPECT_EQ(RunSweep(Step(SweepAction::kMerge)), kSweepExitRunsFailed);
   EXPECT_EQ(ReadText(out() / "summary.csv"), ReadText(dir_ / "local" / "summary.csv"));
 }
 
@@ -1284,13 +1287,13 @@ TEST_F(ShardTest, AShardWithoutAPlanTakesEveryNthPointAndTouchesOnlyItsOwn) {
   const std::string other = io::TemporaryName("0002", "partial", dead);  // shard 0's point
   fs::create_directories(out() / "runs" / own);
   fs::create_directories(out() / "runs" / other);
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kShard, "1/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kShard, "1/2")), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 2);
   EXPECT_EQ(CountLines(log_, "start 0001"), 1);
   EXPECT_EQ(CountLines(log_, "start 0003"), 1);
   EXPECT_FALSE(fs::exists(out() / "runs" / own));
   EXPECT_TRUE(fs::exists(out() / "runs" / other));
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kShard, "1/2")), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kShard, "1/2")), kSweepExitOk);
   EXPECT_EQ(CountLines(log_, "start"), 2);  // its points verify: nothing again
 }
 
@@ -1298,29 +1301,29 @@ TEST_F(ShardTest, BadShardsAndEngineOptionsAreRefusedBeforeAnythingIsWritten) {
   SweepFile("[5, 10]");
   for (const char* bad : {"2/2", "1", "a/2", "-1/2", "0/0", "/2", "1/", "0/2x"}) {
     try {
-      RunSweepCommand(Step(SweepAction::kShard, bad));
+      RunSweep(Step(SweepAction::kShard, bad));
       ADD_FAILURE() << bad;
     } catch (const io::InputError& e) {
       EXPECT_NE(std::string(e.what()).find("'" + std::string(bad) + "'"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("0 <= I < N"), std::string::npos) << e.what();
     }
   }
-  SweepCommandOptions o = Options();
+  SweepOptions o = Options();
   o.tasks = 4;  // local engine
-  EXPECT_THROW(RunSweepCommand(o), io::InputError);
+  EXPECT_THROW(RunSweep(o), io::InputError);
   o = Options();
   o.engine = "pbs";
-  EXPECT_THROW(RunSweepCommand(o), io::InputError);
+  EXPECT_THROW(RunSweep(o), io::InputError);
   o = Step(SweepAction::kMerge);
   o.engine = "slurm";
-  EXPECT_THROW(RunSweepCommand(o), io::InputError);
+  EXPECT_THROW(RunSweep(o), io::InputError);
   WriteText(dir_ / "s2.yaml", ReadText(dir_ / "s.yaml"));
   EXPECT_FALSE(fs::exists(out()));
   // a submission's list that does not list points of this sweep
-  ASSERT_EQ(RunSweepCommand(Step(SweepAction::kPlan)), kSweepExitOk);
+  ASSERT_EQ(RunSweep(Step(SweepAction::kPlan)), kSweepExitOk);
   WriteText(out() / "submissions" / "1.txt", "# submission 1\n7\n");
   try {
-    RunSweepCommand(Step(SweepAction::kShard, "0/1"));
+    RunSweep(Step(SweepAction::kShard, "0/1"));
     ADD_FAILURE() << "a point outside the sweep was accepted";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("submissions/1.txt:2"), std::string::npos) << e.what();
@@ -1339,7 +1342,7 @@ TEST_F(ShardTest, TheLockExcludesShardsFromASweepAndNamesAnotherHostsHolder) {
     ASSERT_TRUE(held.TryLock());
     held.WritePid();  // as an older refshape records itself: no holder record
     try {
-      RunSweepCommand(Step(SweepAction::kShard, "0/2"));
+      RunSweep(Step(SweepAction::kShard, "0/2"));
       ADD_FAILURE() << "a shard ran beside a sweep";
     } catch (const io::InputError& e) {
       EXPECT_NE(std::string(e.what()).find("is in use by a sweep, plan or merge (pid " +
@@ -1349,7 +1352,7 @@ TEST_F(ShardTest, TheLockExcludesShardsFromASweepAndNamesAnotherHostsHolder) {
     }
     WriteText(out() / ".sweep.lock", "1 some-other-node\n");
     try {
-      RunSweepCommand(Step(SweepAction::kMerge));
+      RunSweep(Step(SweepAction::kMerge));
       ADD_FAILURE() << "a merge ran beside a sweep of another host";
     } catch (const io::InputError& e) {
       EXPECT_NE(std::string(e.what()).find("is in use by a sweep on host some-other-node (pid 1)"),
@@ -1370,10 +1373,10 @@ TEST_F(ShardTest, TheLockExcludesShardsFromASweepAndNamesAnotherHostsHolder) {
 TEST_F(SweepTest, TwoIdenticalSweepsGiveByteIdenticalSummaries) {
   SweepFile("[5, 10, 20]", "[0.1, 0.3]");
   FakeEnv env(log_, 0);
-  ASSERT_EQ(RunSweepCommand(Options(2)), kSweepExitOk);
-  SweepCommandOptions again = Options(1);
+  ASSERT_EQ(RunSweep(Options(2)), kSweepExitOk);
+  SweepOptions again = Options(1);
   again.out = (dir_ / "again").string();
-  ASSERT_EQ(RunSweepCommand(again), kSweepExitOk);
+  ASSERT_EQ(RunSweep(again), kSweepExitOk);
   const std::string a = ReadText(out() / "summary.csv");
   EXPECT_EQ(a, ReadText(dir_ / "again" / "summary.csv"));
   // The fake's 0.1 / 5 is written "%.17g" (0.020000000000000001); the summary has the shortest.

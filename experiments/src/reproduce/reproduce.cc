@@ -32,7 +32,7 @@
 #include "refshape/experiments/reproduce/protocol.h"
 #include "refshape/experiments/reproduce/report.h"
 #include "refshape/experiments/sweep/child_process.h"
-#include "refshape/experiments/sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_engine.h"
 #include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::experiments {
@@ -544,14 +544,14 @@ int Reproduce(const ReproduceOptions& a) {
     const fs::path file = gen / (g.name + ".yaml");
     WriteGenerated(folder, file, SweepText(g));
     std::fprintf(stderr, "refshape reproduce: %s\n", g.name.c_str());
-    SweepCommandOptions o;
+    SweepOptions o;
     folder.Note(g.name);
     o.sweep_file = file.string();
     o.jobs = a.jobs;
     o.out = (out / g.name).string();
     o.executable = a.executable;
     o.run_point = a.run_point;
-    const int rc = RunSweepCommand(o);
+    const int rc = RunSweep(o);
     if (rc == kSweepExitInterrupted) io::ThrowInterrupted();  // exit 130/143; resumable
     any_failed = any_failed || rc != kSweepExitOk;
     report.stage_times.emplace_back(g.name, Since(ts));

@@ -118,7 +118,7 @@ std::string Submit(std::vector<std::string> argv, const fs::path& log, const cha
 
 }  // namespace
 
-void CheckScaleOutOptions(const SweepCommandOptions& o) {
+void CheckScaleOutOptions(const SweepOptions& o) {
   if (o.engine != "local" && o.engine != "slurm")
     throw InputError({"--engine", 0}, "argument '--engine'", o.engine, "is not an engine",
                      "local (this machine) or slurm (a job array)");
@@ -190,7 +190,7 @@ void CheckNoActiveSlurmJobs(const fs::path& dir) {
   }
 }
 
-int SubmitSweepToSlurm(const SweepCommandOptions& o, const fs::path& dir_in,
+int SubmitSweepToSlurm(const SweepOptions& o, const fs::path& dir_in,
                        const fs::path& sweep_file, const std::string& exe,
                        std::size_t unfinished, int submission) {
   const fs::path dir = fs::absolute(dir_in).lexically_normal();

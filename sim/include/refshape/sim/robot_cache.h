@@ -1,5 +1,5 @@
 // The robot (its profile and URDF description) loaded once for a process that builds many
-// simulations of it: the sweep's fork runner (experiments/sweep/sweep_command.h) preloads it in
+// simulations of it: the sweep's fork runner (experiments/sweep/sweep_engine.h) preloads it in
 // the parent, and every forked child finds it here instead of parsing the profile and the URDF and
 // reading and checking every mesh again. Nothing is cached unless PreloadRobot was called, so a
 // single `refshape run` behaves as before.

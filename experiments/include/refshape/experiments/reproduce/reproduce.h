@@ -21,8 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "refshape/io/output_path.h"
 #include "refshape/experiments/reproduce/protocol.h"
+#include "refshape/experiments/sweep/sweep_launch.h"
+#include "refshape/io/output_path.h"
 
 namespace refshape::experiments {
 
@@ -34,8 +35,8 @@ struct ReproduceOptions {
   ProtocolScope scope = ProtocolScope::kDefault;  // --full: every band point and unknown, full_replicates
   std::string tool_version;  // "0.1.0 (git revision)", written into report.md
   std::string executable;    // what runs a point (`EXE run ...`); default: this program
-  // The sweeps' fork runner (SweepCommandOptions::run_point); empty: each run is a new process.
-  std::function<int(const std::vector<std::string>& argv)> run_point;
+  // The sweeps' fork runner (SweepOptions::run_point); empty: each run is a new process.
+  PointRunner run_point;
 };
 
 // Returns 0 when every stage completed, 1 when a run, the figures or the video failed (the rest is

@@ -18,7 +18,7 @@
 // provably dead: those of a killed sweep). Across the hosts of a cluster the lock itself excludes
 // only where the shared filesystem's flock reaches every host (Linux NFS maps flock to the server's
 // byte-range locks); where it does not, the scale-out engine does not rely on it: its merge runs
-// after every shard has ended (sweep_command.h).
+// after every shard has ended (sweep_engine.h).
 #pragma once
 
 #include <filesystem>

@@ -13,7 +13,7 @@
 //   DIR/slurm/jobs.txt   the ids of the last submission (array, merge)
 //   DIR/slurm/shard-<array>_<task>.out, merge-<job>.out   the jobs' output
 //
-// Before submitting, the plan is made (sweep_command.h --plan): complete folders are verified and
+// Before submitting, the plan is made (sweep_engine.h --plan): complete folders are verified and
 // kept, so running the same command again submits only the points without a result; it is refused
 // while a job of the last submission is still pending or running (squeue). N = --tasks, or one
 // task per 10 unfinished points, at most 1000 (many clusters keep MaxArraySize = 1001); never more
@@ -27,21 +27,21 @@
 #include <filesystem>
 #include <string>
 
-#include "refshape/experiments/sweep/sweep_command.h"
+#include "refshape/experiments/sweep/sweep_engine.h"
 
 namespace refshape::experiments {
 
 // The scale-out options together: throws io::InputError for a combination that means nothing
 // (--tasks without --engine slurm, --engine slurm with --shard, an unknown engine, ...).
-void CheckScaleOutOptions(const SweepCommandOptions& o);
+void CheckScaleOutOptions(const SweepOptions& o);
 
 // Throws io::InputError if a job of DIR's last submission is still pending or running.
 void CheckNoActiveSlurmJobs(const std::filesystem::path& dir);
 
 // Writes the scripts and submits the array of `unfinished` points of submission `submission`
-// (DIR/submissions/K.txt) and the merge; the exit code of RunSweepCommand (0 once submitted
+// (DIR/submissions/K.txt) and the merge; the exit code of RunSweep (0 once submitted
 // without --wait). With --dry-run: writes the scripts, prints the sbatch commands, submits nothing.
-int SubmitSweepToSlurm(const SweepCommandOptions& o, const std::filesystem::path& dir,
+int SubmitSweepToSlurm(const SweepOptions& o, const std::filesystem::path& dir,
                        const std::filesystem::path& sweep_file, const std::string& exe,
                        std::size_t unfinished, int submission);
 

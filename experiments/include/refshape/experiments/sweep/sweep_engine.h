@@ -1,7 +1,11 @@
-// `refshape sweep SWEEP.yaml [--jobs N] [--out DIR]`: runs every point of a sweep (sweep_spec.h) as
-// a child process `EXE run DIR/points/NNNN.yaml --out DIR/runs/NNNN` (forked, or spawned: see
-// SweepCommandOptions::runner), N at a time, and keeps
-// DIR/summary.csv current (run_summary.h). The folder (scenarios/README.md "Sweeps"):
+// The sweep engine, what `refshape sweep SWEEP.yaml [--jobs N] [--out DIR]` runs (the subcommand:
+// cli/sweep_command.cc): every point of a sweep (sweep_spec.h) as a child process, forked (calling
+// the library's run of a point, sim/run_point.h) or spawned (`EXE run DIR/points/NNNN.yaml --out
+// DIR/runs/NNNN`), N at a time (SweepOptions::runner; sweep_launch.h), keeping DIR/summary.csv
+// current (sweep_summary.h). Its parts: the plan and its check (sweep_plan.h), resume
+// (sweep_resume.h), launch (sweep_launch.h), the summary (sweep_summary.h); this file's engine
+// runs them, with the folder lock, parallel runs, signals and progress. The folder
+// (scenarios/README.md "Sweeps"):
 //
 //   DIR/sweep.resolved.yaml   the plan (base, base digest, mode, set, axes, count): a resumed
 //                             sweep must have the same plan
@@ -63,13 +67,14 @@
 #include <utility>
 #include <vector>
 
+#include "refshape/experiments/sweep/sweep_launch.h"
 #include "refshape/io/output_path.h"
 
 namespace refshape::experiments {
 
 enum class SweepAction { kRun, kPlan, kShard, kMerge, kCleanHost };
 
-struct SweepCommandOptions {
+struct SweepOptions {
   std::string sweep_file;
   int jobs = 0;               // parallel runs; 0 = std::thread::hardware_concurrency()
   std::string out;            // default: sweeps/<sweep file stem>
@@ -95,13 +100,14 @@ struct SweepCommandOptions {
   double progress_seconds = 30.0;
   // How a run is started (local sweep and shards). "fork": this process, having loaded what every
   // point shares (the robot: sim/robot_cache.h), forks a child per point that calls `run_point`
-  // with the argv the exec runner would pass ({EXE, "run", POINT.yaml, "--out", DIR}) and _exits
-  // with what it returns: no process start-up and no model loading per run, the same exit codes,
-  // log, process group, timeouts and signals (child_process.h). "exec": a fresh `EXE run ...`
-  // process per point (posix_spawn), isolation by exec. Fork needs `run_point` (the cli sets it to
-  // refshape's own main; a test, a stand-in); without it the exec runner is used.
+  // with the point (its scenario file, its run folder and the argv the exec runner would pass,
+  // {EXE, "run", POINT.yaml, "--out", DIR}) and _exits with what it returns: no process start-up
+  // and no model loading per run, the same exit codes, log, process group, timeouts and signals
+  // (child_process.h). "exec": a fresh `EXE run ...` process per point (posix_spawn), isolation by
+  // exec. Fork needs `run_point` (the cli sets it to RunPointInThisProcess, the library's run of a
+  // point, sweep_launch.h; a test, a stand-in); without it the exec runner is used.
   std::string runner = "fork";  // fork | exec
-  std::function<int(const std::vector<std::string>& argv)> run_point;
+  PointRunner run_point;
 };
 
 constexpr int kSweepExitOk = 0;
@@ -121,6 +127,6 @@ io::OutputRequest SweepFolderOutput(std::vector<std::filesystem::path> inputs = 
 
 // Throws refshape::io::InputError for bad input (nothing has been run then); otherwise returns 0
 // when every run completed ok, 1 if any run failed or diverged, 130 if interrupted.
-int RunSweepCommand(const SweepCommandOptions& options);
+int RunSweep(const SweepOptions& options);
 
 }  // namespace refshape::experiments
