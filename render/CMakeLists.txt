@@ -31,6 +31,7 @@ add_library(refshape_render_gl MODULE src/gl_renderer.cc)
 target_include_directories(refshape_render_gl PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   $<TARGET_PROPERTY:refshape::run_folder,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:refshape::run_record,INTERFACE_INCLUDE_DIRECTORIES>
   $<TARGET_PROPERTY:refshape::io,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(refshape_render_gl PRIVATE Eigen3::Eigen refshape::warnings)
 # Not under sanitizers (the asan preset): clang's sanitizer runtimes live in the executable, which
