@@ -25,7 +25,7 @@ target_include_directories(refshape_cli
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(refshape_cli
   PUBLIC refshape::io CLI11::CLI11
-  PRIVATE refshape::experiments refshape::render refshape::sim refshape::warnings)
+  PRIVATE refshape::experiments refshape::render refshape::sim refshape::sim_run refshape::warnings)
 target_link_libraries(refshape_cli PRIVATE refshape::viewer)  # `refshape view`
 
 add_executable(refshape main.cc)

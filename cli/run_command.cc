@@ -20,6 +20,7 @@
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/writer.h"
 #include "refshape/sim/scenario.h"
+#include "refshape/sim/run_scenario.h"
 #include "refshape/sim/simulation.h"
 #include "version.h"
 

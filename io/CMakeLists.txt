@@ -4,10 +4,11 @@
 # run_folder, render and experiments.
 # refshape::text — header-only, std only: numbers as message text, REFSHAPE_DEMAND, io::Range and the
 # config pattern's validate archive (config_archive.h); the only part the real-time shaper library may
-# include. The YAML archives of the same pattern (yaml_archive.h) are in refshape::io.
+# include, and its own include root (io/text/include): a library linking refshape::text alone cannot
+# include the rest of io. The YAML archives of the same pattern (yaml_archive.h) are in refshape::io.
 add_library(refshape_text INTERFACE)
 add_library(refshape::text ALIAS refshape_text)
-target_include_directories(refshape_text INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(refshape_text INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/text/include)
 
 add_library(refshape_io
   src/input_error.cc

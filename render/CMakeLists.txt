@@ -1,5 +1,5 @@
 # refshape::render — offscreen rendering of a recorded run: the recorded-run reader, an OpenGL 3.3
-# core renderer behind a GlContext interface (OSMesa now; EGL surfaceless can replace it), camera,
+# core renderer behind a GlContext interface (OSMesa, or EGL surfaceless: REFSHAPE_GL_BACKEND), camera,
 # text overlay font, PNG (libpng) and MP4 (the ffmpeg program over a pipe).
 #
 # Two parts (render/README.md "Why a module"): refshape_render, a static library without any GL
@@ -32,7 +32,8 @@ target_include_directories(refshape_render_gl PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   $<TARGET_PROPERTY:refshape::run_folder,INTERFACE_INCLUDE_DIRECTORIES>
   $<TARGET_PROPERTY:refshape::run_record,INTERFACE_INCLUDE_DIRECTORIES>
-  $<TARGET_PROPERTY:refshape::io,INTERFACE_INCLUDE_DIRECTORIES>)
+  $<TARGET_PROPERTY:refshape::io,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:refshape::text,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(refshape_render_gl PRIVATE Eigen3::Eigen refshape::warnings)
 # Not under sanitizers (the asan preset): clang's sanitizer runtimes live in the executable, which
 # resolves the module's __asan_*/__sanitizer_* references when it is loaded.

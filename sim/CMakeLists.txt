@@ -1,5 +1,6 @@
 # refshape::sim — file formats and input checking, the offline replay, the Bullet plant, sensors, the
-# embedded controller and its own robot model (KDL), the tick loop, recorder and metrics.
+# embedded controller and its own robot model (KDL), the tick loop, recorder and metrics. It links the
+# record (refshape::run_record), not the folder format: writing a run's folder is refshape::sim_run.
 add_library(refshape_sim
   src/replay.cc
   src/robot_profile.cc
@@ -24,6 +25,13 @@ target_compile_definitions(refshape_sim PRIVATE REFSHAPE_DATA_DIR="${PROJECT_SOU
 # (io/mesh_file.h, refshape::mesh_io, only names assimp's aiScene, for the two mesh loaders).
 target_include_directories(refshape_sim PRIVATE ${REFSHAPE_TINYXML_INCLUDE_DIR})
 target_link_libraries(refshape_sim
-  PUBLIC refshape::shaper refshape::io refshape::run_folder yaml-cpp Eigen3::Eigen
+  PUBLIC refshape::shaper refshape::io refshape::run_record yaml-cpp Eigen3::Eigen
   PRIVATE refshape::mesh_io refshape::warnings PkgConfig::BULLET urdfdom::urdfdom_model console_bridge::console_bridge
           ${REFSHAPE_TINYXML_LIBRARY} assimp::assimp PkgConfig::OROCOS_KDL)
+
+# refshape::sim_run — a scenario simulated and written as its run folder (sim/run/: RunScenario, what
+# `refshape run` does): the simulator and the folder format together.
+add_library(refshape_sim_run run/src/run_scenario.cc)
+add_library(refshape::sim_run ALIAS refshape_sim_run)
+target_include_directories(refshape_sim_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/run/include)
+target_link_libraries(refshape_sim_run PUBLIC refshape::sim refshape::run_folder PRIVATE refshape::warnings)

@@ -49,7 +49,7 @@ refshape_add_test(sim_io_tests
 refshape_add_test(cli_tests
   SOURCES cli/cli_test_util.cc cli/shape_cli_test.cc cli/run_cli_test.cc cli/limits_cli_test.cc
           cli/mesh_cli_test.cc cli/profile_cli_test.cc
-  LIBS refshape::sim)
+  LIBS refshape::sim refshape::run_folder)
 add_dependencies(cli_tests refshape)
 # Fault tests: divergence, unwritable output, a full disk, damaged earlier output.
 target_sources(cli_tests PRIVATE cli/fault_cli_test.cc)
@@ -91,7 +91,7 @@ refshape_add_test(sim_model_alloc_tests
   SOURCES sim/model_alloc_test.cc
   LIBS refshape::sim)
 
-# The whole simulated robot on the shipped model and scenarios: the physics validation of issue 3.
+# The whole simulated robot on the shipped model and scenarios: the physics validation.
 refshape_add_test(sim_validation_tests
   SOURCES sim/simulation_test.cc sim/lump_test.cc sim/strategies_sim_test.cc
   LIBS refshape::sim)
@@ -146,7 +146,7 @@ refshape_add_test(reproduce_tests
 target_include_directories(reproduce_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_dependencies(reproduce_tests refshape)
 
-# The claims of `refshape reproduce` (issue 13): every rule on synthetic stage folders, claims.json,
+# The claims of `refshape reproduce`: every rule on synthetic stage folders, claims.json,
 # report.md and the README's reproduction summary (its block must be what docs/reproduction/claims.json
 # gives; readme_summary rewrites it: scripts/update_readme_summary.sh).
 refshape_add_test(claims_tests
@@ -185,10 +185,17 @@ endif()
 add_test(NAME robots_check
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_robots.py)
 
+# The layering: every folder's sources and links against its README's "May include:" rule
+# (tests/layering/layering_check.py), and the checker itself on planted violations.
+add_test(NAME layering_check
+  COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering_check_catches_violations
+  COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test.py)
+
 # The fuzz targets of every parser of user input, and the replay of their corpus (tests/fuzz/).
 add_subdirectory(fuzz)
 
-# Every YAML file shipped in scenarios/ validated and run for 0.2 s (issue 10: a smoke test).
+# Every YAML file shipped in scenarios/ validated and run for 0.2 s (a smoke test).
 refshape_add_test(scenarios_smoke_tests
   SOURCES cli/scenarios_smoke_test.cc cli/cli_test_util.cc
   LIBS refshape::experiments yaml-cpp)

@@ -508,6 +508,8 @@ SimulationResult Simulation::Run() {
   parts.obstacle = m.obstacle;
   parts.joint_names = m.facts.joint_names;
   parts.velocity_limits = m.model->velocity_limits();
+  for (int j : m.description.MovableJoints())  // the order of joint_names
+    parts.prismatic.push_back(m.description.joints[static_cast<std::size_t>(j)].type == JointType::kPrismatic);
   for (const run_folder::Body& b : m.scene.bodies) parts.pose_bodies.push_back(b.name);
   parts.pose_links = m.scene_links;
   parts.dt = s.physics.dt;
@@ -524,37 +526,6 @@ SimulationResult Simulation::Run() {
   parts.detect_threshold = s.strategy.shaper.fth;
   parts.latch_delta = s.strategy.shaper.delta;
   return TickLoop(parts).Run();
-}
-
-SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
-                             const run_folder::RunInfo& info_template) {
-  Simulation sim(scenario);
-  SimulationResult result = sim.Run();
-  run_folder::RunOutput out;
-  out.info = info_template;
-  out.info.strategy = std::string(StrategyTypeName(scenario.strategy.type));
-  out.info.status = result.status;
-  out.info.wall_time = result.wall_time;
-  out.info.simulated_time = result.simulated_time;
-  out.info.seed = scenario.seed;
-  if (!scenario.file.empty()) out.info.inputs.emplace_back("scenario", scenario.file);
-  out.info.inputs.emplace_back("robot_profile", scenario.robot);
-  out.info.inputs.emplace_back("urdf", sim.facts().urdf);
-  if (scenario.obstacle.type == ObstacleType::kForearm &&
-      scenario.obstacle.forearm.motion.profile == MotionProfile::kCsv)
-    out.info.inputs.emplace_back("obstacle_motion", scenario.obstacle.forearm.motion.file);
-  out.resolved_scenario_yaml = ResolvedScenarioYaml(scenario);
-  out.record = result.record;
-  if (scenario.record.level == RecordLevel::kMetrics) {
-    // The metrics were computed from every tick; the folder keeps only them (scenario.h).
-    out.record.Resize(0);
-  }
-  out.metrics = result.metrics;
-  out.scene = sim.scene();
-  out.poses = result.poses;
-  out.decimation = scenario.record.decimation;
-  run_folder::WriteRunFolder(out_dir, out);
-  return result;
 }
 
 }  // namespace refshape::sim

@@ -44,6 +44,7 @@ TickLoop::TickLoop(const TickLoopParts& parts) : parts_(parts) {
   REFSHAPE_DEMAND(p.plant->q().size() == n_ && p.plant->qd().size() == n_);
   REFSHAPE_DEMAND(p.controller->num_dofs() == n_ && p.ik->q_ref().size() == n_);
   REFSHAPE_DEMAND(p.velocity_limits.size() == n_);
+  REFSHAPE_DEMAND(p.prismatic.empty() || p.prismatic.size() == p.joint_names.size());
   REFSHAPE_DEMAND(p.sensors->size() == p.sensor_links.size());
   REFSHAPE_DEMAND(p.pose_bodies.size() == p.pose_links.size());
   REFSHAPE_DEMAND(p.obstacle >= 0 || std::find(p.pose_links.begin(), p.pose_links.end(), -1) == p.pose_links.end());
@@ -228,9 +229,11 @@ bool TickLoop::Diverged(const Tick& k, std::string* status) const {
   const Eigen::VectorXd& vmax = parts_.velocity_limits;
   for (int j = 0; j < n_; ++j) {
     if (std::abs(qd[j]) > kVelocityLimitFactor * vmax[j]) {
-      *status = "diverged: joint " + parts_.joint_names[static_cast<std::size_t>(j)] + " speed " +
-                ShortNumberText(std::abs(qd[j])) + " rad/s exceeds " + ShortNumberText(kVelocityLimitFactor) +
-                "x its limit " + ShortNumberText(vmax[j]) + " rad/s at t = " + ShortNumberText(t + dt) + " s";
+      const std::size_t u = static_cast<std::size_t>(j);
+      const char* unit = !parts_.prismatic.empty() && parts_.prismatic[u] ? " m/s" : " rad/s";
+      *status = "diverged: joint " + parts_.joint_names[u] + " speed " + ShortNumberText(std::abs(qd[j])) +
+                unit + " exceeds " + ShortNumberText(kVelocityLimitFactor) + "x its limit " +
+                ShortNumberText(vmax[j]) + unit + " at t = " + ShortNumberText(t + dt) + " s";
       return true;
     }
   }

@@ -97,6 +97,7 @@ struct Rig {
   Eigen::VectorXd q_home = Eigen::Vector3d(0.0, 0.4, 0.9);
   Eigen::Vector3d start, end;
   std::unique_ptr<FakePlant> plant;
+  std::vector<bool> prismatic;  // TickLoopParts::prismatic (empty: every joint rotational)
   std::vector<SensorModel> sensors;
   std::unique_ptr<QuinticTrajectory> trajectory;
   std::unique_ptr<DifferentialIk> ik;
@@ -128,6 +129,7 @@ struct Rig {
     // Per joint: dt Kd / H_ii = 0.2 and critical damping of the joint alone.
     const Eigen::MatrixXd H = model.MassMatrix(q_home);
     ControllerConfig cc;
+    cc.type = ControllerType::kPdGravity;
     cc.kd = 0.2 * H.diagonal() / kTickDt;
     cc.kp = cc.kd.cwiseProduct(cc.kd).cwiseQuotient(4.0 * H.diagonal());
     if (computed_torque) {  // the error loop at 10 Hz, zeta 0.7
@@ -170,6 +172,7 @@ struct Rig {
     p.obstacle = 0;
     p.joint_names = {"yaw", "shoulder", "elbow"};
     p.velocity_limits = model.velocity_limits();
+    p.prismatic = prismatic;
     p.pose_bodies = {"base", "l3", "obstacle"};
     p.pose_links = {kBaseLink, kSensorLink, -1};
     p.dt = kTickDt;
@@ -353,6 +356,15 @@ TEST(TickLoop, AJointPastFiveTimesItsSpeedLimitStopsTheRun) {
   const SimulationResult r = rig.Run("shaper", 1.0);
   EXPECT_EQ(r.status, "diverged: joint shoulder speed 10.5 rad/s exceeds 5x its limit 2 rad/s at t = 0.05 s");
   EXPECT_EQ(r.record.ticks.size(), 50u);
+}
+
+TEST(TickLoop, ThePrismaticJointsSpeedIsInMetresPerSecond) {
+  Rig rig;
+  rig.prismatic = {false, true, false};  // the message's unit follows the joint's type
+  rig.plant->speed_after_step = 50;
+  rig.plant->speed = -10.5;
+  const SimulationResult r = rig.Run("shaper", 1.0);
+  EXPECT_EQ(r.status, "diverged: joint shoulder speed 10.5 m/s exceeds 5x its limit 2 m/s at t = 0.05 s");
 }
 
 TEST(TickLoop, ANonFiniteOrAbsurdForceStopsTheRun) {

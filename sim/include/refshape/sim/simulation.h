@@ -8,13 +8,13 @@
 // plant, once per tick, and nothing else steps the world).
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string>
 
-#include "refshape/run_folder/writer.h"
 #include "refshape/run_folder/scene.h"
 #include "refshape/sim/scenario.h"
-#include "refshape/sim/tick_loop.h"  // SimulationResult
+#include "refshape/sim/simulation_result.h"
 
 namespace refshape::sim {
 
@@ -47,9 +47,5 @@ class Simulation {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Runs a scenario and writes its folder; returns the result (status tells divergence).
-SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
-                             const run_folder::RunInfo& info_template);
 
 }  // namespace refshape::sim

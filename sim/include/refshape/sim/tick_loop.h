@@ -24,7 +24,10 @@
 // strategies use the controller's own model, never the plant's internals.
 //
 // Real-time contract: the record is sized once before the first tick; the ticks allocate nothing and
-// throw nothing (the components' contracts). Inconsistent parts (sizes, indices) are a programming
+// throw nothing (the components' contracts), with two exits that do, each once and only to end the
+// loop: the stop check every 1024 ticks throws io::StopRequested after SIGINT/SIGTERM
+// (io/stop_signal.h), and a diverged run's status message is composed (a string) when it stops.
+// Inconsistent parts (sizes, indices) are a programming
 // error: REFSHAPE_DEMAND aborts, in every build type.
 #pragma once
 
@@ -33,30 +36,15 @@
 #include <string>
 #include <vector>
 
-#include "refshape/run_folder/metrics.h"
-#include "refshape/run_folder/record.h"
 #include "refshape/sim/differential_ik.h"
 #include "refshape/sim/embedded_controller.h"
 #include "refshape/sim/plant_port.h"
 #include "refshape/sim/sensor_model.h"
+#include "refshape/sim/simulation_result.h"
 #include "refshape/sim/tick_strategy.h"
 #include "refshape/sim/trajectory.h"
 
 namespace refshape::sim {
-
-struct SimulationResult {
-  run_folder::RunRecord record;
-  run_folder::PoseRecord poses;
-  run_folder::RunMetrics metrics{};
-  std::string status = "ok";  // "ok" or "diverged: <reason>"
-  double wall_time = 0.0;     // of Run() [s]
-  // Of the tick loop alone [s]: from the first tick to the last, without the record's set-up (its
-  // memory is sized and touched before the first tick) and the metrics after the last.
-  double loop_time = 0.0;
-  double physics_time = 0.0;  // of that, inside Plant::Step [s] (the bare physics of the same world)
-  double simulated_time = 0.0;
-  bool ok() const { return status == "ok"; }
-};
 
 // The run's components (not owned: they must outlive the loop) and what the loop reads and records.
 struct TickLoopParts {
@@ -75,6 +63,9 @@ struct TickLoopParts {
 
   std::vector<std::string> joint_names;  // one per dof (the record's columns, the divergence message)
   Eigen::VectorXd velocity_limits;       // per dof [rad/s | m/s], > 0 (the divergence check)
+  // Per dof: true for a prismatic joint (its speed in m/s in the divergence message), false for a
+  // rotational one (rad/s); empty: every joint rotational.
+  std::vector<bool> prismatic;
   std::vector<std::string> pose_bodies;  // the recorded bodies' names ...
   std::vector<int> pose_links;           // ... and their plant links (-1: the obstacle)
   double dt = 1e-3;                      // [s], > 0
