@@ -69,6 +69,7 @@ BENCHMARK(BM_MassMatrix);
 
 void BM_ControllerCompute(benchmark::State& state) {
   ControllerConfig c;
+  c.type = ControllerType::kPdGravity;
   c.kp = Eigen::VectorXd::Constant(7, 100.0);
   c.kd = Eigen::VectorXd::Constant(7, 0.5);
   c.q_home = Home();

@@ -163,6 +163,7 @@ World LoadWorld(const std::filesystem::path& scenario_file) {
   mo.mismatch.mass_scale = w.scenario.controller.model_mass_scale;
   w.model.emplace(lumped, mo);
   const int n = w.model->num_dofs();
+  w.controller.type = ControllerType::kPdGravity;  // the profile's PD gains below
   w.controller.kp = Eigen::Map<const Eigen::VectorXd>(w.profile.kp.data(), n) * w.scenario.controller.kp_scale;
   w.controller.kd = Eigen::Map<const Eigen::VectorXd>(w.profile.kd.data(), n) * w.scenario.controller.kd_scale;
   w.controller.q_home = Eigen::VectorXd(n);

@@ -1,4 +1,4 @@
-// The claims of a reproduction (issue 13 items 4, 5, 7): every claim of the protocol (protocol.h) x
+// The claims of a reproduction: every claim of the protocol (protocol.h) x
 // every one of its readings, evaluated against a reproduce folder's stage outputs, written to
 // OUT/claims.json; report.md and the README's reproduction summary are generated from them only.
 //
@@ -37,7 +37,7 @@
 
 namespace refshape::experiments {
 
-// One claim x one reading: the fields of claims.json (issue 13 item 7), then the extras.
+// One claim x one reading: the fields of claims.json (docs/protocol.md), then the extras.
 struct ClaimResult {
   std::string id, figure, claim, quantity, reading;
   bool primary = false;
@@ -87,11 +87,7 @@ std::string ClaimsJson(const std::vector<ClaimResult>& claims, const ReportInput
 // Writes in.out/claims.json (noted through in.note first; atomically).
 void WriteClaimsJson(const std::vector<ClaimResult>& claims, const ReportInputs& in);
 
-// report.md: the claims' tables (predictions, trends and calibration targets apart; every reading on
-// its own row, the primary marked), the calibration (calibration.json), the plant, the Fig. 6
-// displacement readings, ISO/TS 15066 and the strategy comparison. Every claim number comes from
-// `claims`.
-void WriteReportMarkdown(const ReportInputs& in, const Protocol& protocol, const std::vector<ClaimResult>& claims);
+// report.md from these claims: WriteReportMarkdown (report.h).
 
 // The README's reproduction summary (the block between kReadmeSummaryBegin and kReadmeSummaryEnd),
 // generated from a claims.json (ClaimsJson's format) alone. Throws io::InputError naming the file if

@@ -1,4 +1,4 @@
-// The figures' data of `refshape reproduce` (issue 13 item 6): CSVs beside the stage folders, read
+// The figures' data of `refshape reproduce`: CSVs beside the stage folders, read
 // by scripts/plot_reproduce.py, from the reproduce folder's layout (protocol.h):
 //   OUT/<stage>/summary.csv (a row per run; replicates: a `replicate` column), sweep.resolved.yaml
 //   (its axes), OUT/<stage>.band/summary.csv (cases "<unknown>.low" / "<unknown>.high").

@@ -42,7 +42,12 @@ struct ReportInputs {
   std::function<void(const std::string&)> note;
 };
 
-// WriteReportMarkdown (report.md, generated from the claims) is declared in claims.h, beside the
-// claims it is made from; the figure data is figure_data.h's.
+struct ClaimResult;  // claims.h
+
+// report.md: the claims' tables (predictions, trends and calibration targets apart; every reading on
+// its own row, the primary marked), the calibration (calibration.json), the plant, the Fig. 6
+// displacement readings, ISO/TS 15066 and the strategy comparison. Every claim number comes from
+// `claims` (claims.h: EvaluateClaims); the figure data is figure_data.h's.
+void WriteReportMarkdown(const ReportInputs& in, const Protocol& protocol, const std::vector<ClaimResult>& claims);
 
 }  // namespace refshape::experiments

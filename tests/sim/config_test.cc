@@ -18,6 +18,7 @@
 #include "refshape/shaper/reference_shaper.h"
 #include "refshape/sim/replay.h"
 #include "refshape/sim/scenario.h"
+#include "refshape/sim/embedded_controller.h"
 #include "refshape/sim/sensor_model.h"
 
 namespace refshape::sim {
@@ -353,3 +354,10 @@ TEST(TrajectoryConfig, OneTimingFunction) {
 
 }  // namespace
 }  // namespace refshape::sim
+
+// One default controller law: a scenario without `controller.type` and a ControllerConfig built
+// without one run the same law (the scenario's default, what users get).
+TEST(ControllerDefaults, TheScenarioAndTheControllerConfigDefaultToOneLaw) {
+  EXPECT_EQ(refshape::sim::ControllerConfig{}.type, refshape::sim::ControllerScenarioConfig{}.type);
+  EXPECT_EQ(refshape::sim::ControllerScenarioConfig{}.type, refshape::sim::ControllerType::kComputedTorque);
+}

@@ -26,6 +26,7 @@ Eigen::VectorXd Vec7(double a, double b, double c, double d, double e, double f,
 
 ControllerConfig LwrConfig() {
   ControllerConfig c;
+  c.type = ControllerType::kPdGravity;
   c.kp = Vec7(800, 800, 500, 500, 200, 50, 20);
   c.kd = Vec7(40, 40, 20, 20, 5, 1, 0.4);
   c.q_home = Vec7(0, 0.6, 0, -1.2, 0, 0.8, 0);  // a bent posture (H_11 ~ 1.5, H_77 ~ 1.1e-3 kg m^2)

@@ -140,6 +140,7 @@ TEST_F(ModelRealTime, RobotModelQueriesDoNotAllocate) {
 
 TEST_F(ModelRealTime, ControllerComputeDoesNotAllocate) {
   ControllerConfig c;
+  c.type = ControllerType::kPdGravity;
   c.kp = Eigen::VectorXd::Constant(7, 100.0);
   c.kd = Eigen::VectorXd::Constant(7, 0.5);
   c.q_home = Eigen::VectorXd::Zero(7);

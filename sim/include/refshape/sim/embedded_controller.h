@@ -66,8 +66,12 @@ constexpr std::string_view ControllerTypeName(ControllerType type) noexcept {
   return io::ChoiceName<ControllerType>(kControllerTypeNames, type);
 }
 
+// The one default law, of the scenario's `controller.type` and of a ControllerConfig alike
+// (docs/models.md: the evidence for computed torque on the LWR4+).
+inline constexpr ControllerType kDefaultControllerType = ControllerType::kComputedTorque;
+
 struct ControllerConfig {
-  ControllerType type = ControllerType::kPdGravity;
+  ControllerType type = kDefaultControllerType;
   // Per dof, finite, > 0. pd_gravity: [N m/rad] and [N m s/rad]; computed_torque: the error
   // dynamics' [1/s^2] and [1/s] (Kp = w^2, Kd = 2 zeta w for a natural frequency w [rad/s]).
   Eigen::VectorXd kp;

@@ -30,7 +30,7 @@ using Vec3 = Eigen::Vector3d;
 // The robot's controller stack: the embedded controller's law (embedded_controller.h) and its gains,
 // the controller's model mismatch and the differential IK gain. Defaults and sources: docs/models.md.
 struct ControllerScenarioConfig {
-  ControllerType type = ControllerType::kComputedTorque;  // or pd_gravity (docs/models.md: the evidence)
+  ControllerType type = kDefaultControllerType;  // computed_torque, or pd_gravity (embedded_controller.h)
   // computed_torque's error dynamics e'' + 2 zeta w e' + w^2 e = 0, w = 2 pi bandwidth, every joint.
   double bandwidth = 20.0;     // natural frequency [Hz]
   double damping_ratio = 0.7;  // zeta [-]
