@@ -87,26 +87,8 @@ ClusterName=refshape-hosts
 SlurmctldHost=ctl(${ADDR[ctl]})
 SlurmctldPort=16827
 SlurmdPort=16828
-AuthType=auth/munge
-AuthInfo=socket=$MUNGE_SOCKET
-CredType=cred/munge
-SelectType=select/cons_tres
-SelectTypeParameters=CR_CPU
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-JobCompType=jobcomp/filetxt
-JobCompLoc=$STATE/log/jobcomp.txt
-MailProg=/bin/true
-ReturnToService=2
+$(slurm_conf_common '-%n')
 SlurmdTimeout=20
-SlurmUser=slurm
-StateSaveLocation=$STATE/ctld
-SlurmdSpoolDir=$STATE/spool/%n
-SlurmctldPidFile=$RUN/slurm/slurmctld.pid
-SlurmdPidFile=$RUN/slurmd-%n.pid
-SlurmctldLogFile=$STATE/log/slurmctld.log
-SlurmdLogFile=$STATE/log/slurmd-%n.log
-PlugStackConfig=$STATE/plugstack.conf
 NodeName=node1 NodeAddr=${ADDR[node1]} CPUs=$cpus RealMemory=$mem State=UNKNOWN
 NodeName=node2 NodeAddr=${ADDR[node2]} CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP

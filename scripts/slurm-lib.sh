@@ -96,3 +96,32 @@ free_port() {
   while ss -Hltn "sport = :$p" 2>/dev/null | grep -q .; do p=$((p + 1)); done
   echo "$p"
 }
+
+# slurm_conf_common SUFFIX: the slurm.conf lines both test Slurms share (munge on our own socket, one
+# CPU per task, no cgroups, state, pid and log files under $STATE and $RUN). SUFFIX '' for one slurmd
+# (slurmd.pid, spool/), '-%n' for a slurmd per node (slurmd-node1.pid, spool/node1/).
+slurm_conf_common() {
+  local suffix=$1 spool=$STATE/spool
+  [[ -n $suffix ]] && spool=$STATE/spool/%n
+  cat <<EOC
+AuthType=auth/munge
+AuthInfo=socket=$MUNGE_SOCKET
+CredType=cred/munge
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobCompType=jobcomp/filetxt
+JobCompLoc=$STATE/log/jobcomp.txt
+MailProg=/bin/true
+ReturnToService=2
+SlurmUser=slurm
+StateSaveLocation=$STATE/ctld
+SlurmdSpoolDir=$spool
+SlurmctldPidFile=$RUN/slurm/slurmctld.pid
+SlurmdPidFile=$RUN/slurmd$suffix.pid
+SlurmctldLogFile=$STATE/log/slurmctld.log
+SlurmdLogFile=$STATE/log/slurmd$suffix.log
+PlugStackConfig=$STATE/plugstack.conf
+EOC
+}

@@ -56,25 +56,7 @@ ClusterName=refshape-local
 SlurmctldHost=$node(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
-AuthType=auth/munge
-AuthInfo=socket=$MUNGE_SOCKET
-CredType=cred/munge
-SelectType=select/cons_tres
-SelectTypeParameters=CR_CPU
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-JobCompType=jobcomp/filetxt
-JobCompLoc=$STATE/log/jobcomp.txt
-MailProg=/bin/true
-ReturnToService=2
-SlurmUser=slurm
-StateSaveLocation=$STATE/ctld
-SlurmdSpoolDir=$STATE/spool
-SlurmctldPidFile=$RUN/slurm/slurmctld.pid
-SlurmdPidFile=$RUN/slurmd.pid
-SlurmctldLogFile=$STATE/log/slurmctld.log
-SlurmdLogFile=$STATE/log/slurmd.log
-PlugStackConfig=$STATE/plugstack.conf
+$(slurm_conf_common '')
 NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOC

@@ -61,20 +61,21 @@ ErrnoFileBuf::int_type ErrnoFileBuf::overflow(int_type c) {
 // Writes the buffered bytes; false (and error_ set) once a write has failed. After a failure the
 // buffer is dropped, so a stream that keeps writing does not grow anything.
 bool ErrnoFileBuf::Drain() {
-  const char* p = pbase();
-  std::size_t left = static_cast<std::size_t>(pptr() - pbase());
-  while (left > 0 && error_ == 0 && fd_ >= 0) {
-    const ssize_t n = ::write(fd_, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      error_ = n < 0 ? errno : EIO;
-      break;
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  if (error_ == 0 && fd_ >= 0)
+    error_ = WriteAll(fd_, pbase(), static_cast<std::size_t>(pptr() - pbase()));
   setp(buf_, buf_ + sizeof buf_);
   return error_ == 0;
+}
+
+int WriteAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return n < 0 ? errno : EIO;
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return 0;
 }
 
 void RefuseNonRegularTarget(const fs::path& path) {

@@ -208,19 +208,7 @@ void VideoWriter::AddFrame(const Image& frame) {
   sigemptyset(&block);
   sigaddset(&block, SIGPIPE);
   pthread_sigmask(SIG_BLOCK, &block, &old);
-  const std::uint8_t* p = frame.rgba.data();
-  std::size_t left = frame.rgba.size();
-  int err = 0;
-  while (left > 0) {
-    const ssize_t n = ::write(pipe_fd_, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      err = errno;
-      break;
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  const int err = io::WriteAll(pipe_fd_, reinterpret_cast<const char*>(frame.rgba.data()), frame.rgba.size());
   // Consume a SIGPIPE raised while blocked, then restore the mask.
   if (err == EPIPE) {
     timespec zero{0, 0};

@@ -89,16 +89,7 @@ class DigestingFileBuf : public std::streambuf {
     std::size_t left = static_cast<std::size_t>(pptr() - pbase());
     crc_ = ::crc32(crc_, reinterpret_cast<const Bytef*>(p), static_cast<uInt>(left));
     bytes_ += left;
-    while (left > 0 && error_ == 0) {
-      const ssize_t n = ::write(fd_, p, left);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        error_ = n < 0 ? errno : EIO;
-        break;
-      }
-      p += n;
-      left -= static_cast<std::size_t>(n);
-    }
+    if (error_ == 0) error_ = io::WriteAll(fd_, p, left);
     setp(buf_, buf_ + sizeof buf_);
     return error_ == 0;
   }

@@ -10,6 +10,7 @@
 // refshape owns (a sweep's summary.csv, a reproduction's report.md) are written directly.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <ostream>
 #include <stdexcept>
@@ -75,6 +76,11 @@ class AtomicFile {
 
 // Writes `content` to `path` through an AtomicFile.
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& content);
+
+// Writes all `size` bytes of `data` to the file descriptor `fd`, again after a short write or EINTR;
+// returns 0, or the errno of the failed write (EIO for a write that wrote nothing). The one write loop
+// of every writer over a descriptor (ErrnoFileBuf, the run folder's digesting writer, the video pipe).
+int WriteAll(int fd, const char* data, std::size_t size);
 
 // Throws InputError naming `path` when something other than a regular file is there (a link, a
 // folder, a FIFO, a device); nothing there, or a regular file, passes.
