@@ -26,5 +26,5 @@ add_library(refshape_experiments
 add_library(refshape::experiments ALIAS refshape_experiments)
 target_include_directories(refshape_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(refshape_experiments
-  PUBLIC refshape::sim refshape::run_folder refshape::io
+  PUBLIC refshape::sim refshape::sim_run refshape::run_folder refshape::io
   PRIVATE refshape::render yaml-cpp refshape::warnings)

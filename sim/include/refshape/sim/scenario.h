@@ -34,7 +34,8 @@ using Vec3 = Eigen::Vector3d;
 // controller: controller_registry.h) with its own parameters and gains, the scales on them, the
 // controller's model mismatch and the differential IK gain. Defaults and sources: docs/models.md.
 struct ControllerScenarioConfig {
-  // The chosen controller; default computed_torque (docs/models.md: the evidence).
+  // The chosen controller; default the kind of kDefaultControllerType, computed_torque (docs/models.md:
+  // the evidence).
   ControllerKindId type = DefaultType();
   // Each kind's own parameters, by id (empty: none), read and written in this mapping, after `type`
   // (computed_torque's error dynamics e'' + 2 zeta w e' + w^2 e = 0, w = 2 pi bandwidth: bandwidth
@@ -73,8 +74,12 @@ struct ControllerScenarioConfig {
   }
 
  private:
+  // The kind running the one default law (embedded_controller.h's kDefaultControllerType).
   static ControllerKindId DefaultType() {
-    return *io::ParseChoice(ControllerRegistry::Global().names(), std::string_view("computed_torque"));
+    const ControllerRegistry& r = ControllerRegistry::Global();
+    for (std::size_t i = 0; i < r.size(); ++i)
+      if (r.kind(static_cast<ControllerKindId>(i)).law == kDefaultControllerType) return static_cast<ControllerKindId>(i);
+    return ControllerKindId{0};
   }
   static std::vector<std::optional<ErasedConfig>> DefaultParams() {
     std::vector<std::optional<ErasedConfig>> out;

@@ -8,7 +8,7 @@
 
 #include "refshape/run_folder/writer.h"
 #include "refshape/sim/scenario.h"
-#include "refshape/sim/simulation.h"  // SimulationResult
+#include "refshape/sim/simulation_result.h"
 
 namespace refshape::sim {
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "refshape/io/output_path.h"
+#include "refshape/sim/run_scenario.h"
 #include "refshape/sim/strategy_config.h"
 
 namespace refshape::sim {
