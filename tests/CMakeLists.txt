@@ -96,6 +96,11 @@ refshape_add_test(sim_validation_tests
   SOURCES sim/simulation_test.cc sim/lump_test.cc sim/strategies_sim_test.cc
   LIBS refshape::sim)
 
+# The plant conformance suite, one instance per physics engine, and the cross-engine runs.
+refshape_add_test(sim_conformance_tests
+  SOURCES sim/plant_conformance_rig.cc sim/plant_conformance_test.cc
+  LIBS refshape::sim)
+
 # The sweep engine, against a fake `refshape run` (tests/experiments/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.
 add_executable(sweep_fake_runner experiments/fake_runner.cc)
