@@ -98,7 +98,7 @@ refshape_add_test(sim_validation_tests
 
 # The plant conformance suite, one instance per physics engine, and the cross-engine runs.
 refshape_add_test(sim_conformance_tests
-  SOURCES sim/plant_conformance_rig.cc sim/plant_conformance_test.cc
+  SOURCES sim/plant_conformance_rig.cc sim/plant_conformance_test.cc sim/cross_engine_test.cc
   LIBS refshape::sim)
 
 # The sweep engine, against a fake `refshape run` (tests/experiments/fake_runner.cc) so that it needs no
