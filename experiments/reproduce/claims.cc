@@ -173,6 +173,8 @@ void ApplyBand(const std::vector<BandCase>& cases, const std::vector<std::string
     const std::string u = UnknownOf(b.name);
     if (std::find(c->band_unknowns.begin(), c->band_unknowns.end(), u) == c->band_unknowns.end())
       c->band_unknowns.push_back(u);
+    c->band_cases.push_back({b.name, std::isfinite(b.value) ? std::optional<double>(b.value) : std::nullopt,
+                             std::isfinite(b.value) && b.holds});
     if (!std::isfinite(b.value)) {
       failed.push_back(b.name);
       holds = false;
@@ -710,7 +712,11 @@ std::string ClaimsJson(const std::vector<ClaimResult>& claims, const ReportInput
       << ", \"n\": " << c.n << ", \"excluded\": " << c.excluded << ", \"band_unknowns\": [";
     for (std::size_t u = 0; u < c.band_unknowns.size(); ++u) j << (u ? ", " : "") << s(c.band_unknowns[u]);
     j << "], \"holds_across_band\": "
-      << (c.holds_across_band ? (*c.holds_across_band ? "true" : "false") : "null")
+      << (c.holds_across_band ? (*c.holds_across_band ? "true" : "false") : "null") << ", \"band_cases\": [";
+    for (std::size_t b = 0; b < c.band_cases.size(); ++b)
+      j << (b ? ", " : "") << "{\"case\": " << s(c.band_cases[b].name) << ", \"value\": "
+        << JsonNumber(c.band_cases[b].value) << ", \"holds\": " << (c.band_cases[b].holds ? "true" : "false") << "}";
+    j << "]"
       << ", \"low_end_mean\": " << JsonNumber(c.low_end_mean) << ", \"plateau_mean\": " << JsonNumber(c.plateau_mean)
       << ", \"at_most\": " << JsonNumber(c.at_most) << ", \"at_least\": " << JsonNumber(c.at_least) << "}";
   }

@@ -60,6 +60,15 @@ struct ClaimResult {
   std::vector<std::string> band_unknowns;  // the unknowns whose band cases entered band_low/high
   // The rule holds at both ends of every unknown (each band case judged alone); null without a band.
   std::optional<bool> holds_across_band;
+  // Each band case's own value (one seed) and whether the rule holds in it, in the band's order:
+  // what band_low/high are made of, and a categorical unknown's value beside the nominal's (e.g. the
+  // claim on the other physics engine, case engine.mujoco). Empty without a band.
+  struct BandCaseValue {
+    std::string name;              // "sensor_delay.low", "engine.mujoco"
+    std::optional<double> value;   // null: no ok run with a value
+    bool holds = false;
+  };
+  std::vector<BandCaseValue> band_cases;
   // trends only: the two means the difference is made of
   std::optional<double> low_end_mean, plateau_mean;
   // behaviour only: the reading's bound (ours is the worst run's value; no interval)

@@ -279,6 +279,44 @@ std::string ClaimRow(const ClaimResult& c) {
   return r.str();
 }
 
+// The band cases named by value rather than by end (a categorical unknown's, e.g. engine.mujoco), in
+// the order they first appear.
+std::vector<std::string> ValueCases(const std::vector<ClaimResult>& claims) {
+  std::vector<std::string> names;
+  for (const ClaimResult& c : claims)
+    for (const ClaimResult::BandCaseValue& b : c.band_cases)
+      if (!b.name.ends_with(".low") && !b.name.ends_with(".high") &&
+          std::find(names.begin(), names.end(), b.name) == names.end())
+        names.push_back(b.name);
+  return names;
+}
+
+// Every claim x reading with the nominal's value beside each categorical case's (the same rule judged
+// in each: `yes` where it holds); nothing when the protocol has no categorical unknown.
+void SideBySideSection(std::ostringstream& md, const std::vector<ClaimResult>& claims) {
+  const std::vector<std::string> cases = ValueCases(claims);
+  if (cases.empty()) return;
+  md << "\n## Side by side: every claim in each value of a categorical unknown\n\n"
+        "`ours` as above (the nominal: the mean over seeds; its result is the one counted), then each "
+        "categorical band case's value (one seed, the first) and whether the claim's rule holds in it; "
+        "`-`: the claim's stage does not run that case.\n\n| claim | | reading | ours (nominal) | result |";
+  for (const std::string& n : cases) md << " `" << n << "` | holds |";
+  md << "\n|---|---|---|---|---|";
+  for (std::size_t i = 0; i < cases.size(); ++i) md << "---|---|";
+  md << "\n";
+  for (const ClaimResult& c : claims) {
+    md << "| " << c.id << " | " << (c.primary ? "**primary**" : "") << " | `" << c.reading << "` | "
+       << WithUnit(c.ours, c.unit) << " | " << (c.pass ? "PASS" : "**FAIL**") << " |";
+    for (const std::string& n : cases) {
+      const auto it = std::find_if(c.band_cases.begin(), c.band_cases.end(),
+                                   [&](const ClaimResult::BandCaseValue& b) { return b.name == n; });
+      if (it == c.band_cases.end()) md << " - | - |";
+      else md << " " << WithUnit(it->value, c.unit) << " | " << (it->holds ? "yes" : "**no**") << " |";
+    }
+    md << "\n";
+  }
+}
+
 // The table of one role, and each claim's words and quantity under it.
 void RoleSection(std::ostringstream& md, const std::vector<ClaimResult>& claims, ClaimRole role,
                  const std::string& title, const std::string& intro) {
@@ -397,6 +435,7 @@ void WriteReportMarkdown(const ReportInputs& in, const Protocol& protocol, const
   RoleSection(md, claims, ClaimRole::kCalibration, "Calibration targets (fitted: not confirmations)",
               "The values the calibration was fitted to: agreement here is by construction and is not "
               "evidence for the model.");
+  SideBySideSection(md, claims);
   md << "\n## Calibration\n\n" << CalibrationSection(out, protocol);
   const std::optional<io::CsvText> human = StageSummary(out, "fig6_human");
   const std::optional<io::CsvText> strategies = StageSummary(out, "strategies");

@@ -333,6 +333,43 @@ TEST_F(Bands, AMissingOrFailedCaseMeansTheRuleIsNotShownToHoldAcrossTheBand) {
   EXPECT_NE(r.rule.find("without an ok run: delay.high"), std::string::npos) << r.rule;
 }
 
+// A categorical band case (named by its value: engine.mujoco, the claim on the other physics engine):
+// its own value and verdict are in claims.json and, beside the nominal's, in report.md.
+TEST_F(Bands, EachCaseIsReportedWithItsValueAndACategoricalCaseSideBySide) {
+  Band({{"ok", 0.1, 0.95, "delay.low"}, {"ok", 0.1, 1.05, "delay.high"}, {"ok", 0.1, 1.0, "dome.low"},
+        {"ok", 0.1, 1.0, "dome.high"}, {"ok", 0.1, 1.25, "engine.mujoco"}});
+  std::vector<ClaimResult> rs = EvaluateClaims(p_, Inputs(d_));
+  const ClaimResult& r = rs.at(0);
+  ASSERT_EQ(r.band_cases.size(), 5u);
+  EXPECT_EQ(r.band_cases[4].name, "engine.mujoco");
+  EXPECT_EQ(*r.band_cases[4].value, 1.25);
+  EXPECT_FALSE(r.band_cases[4].holds);  // 25 % off, the tolerance 15 %
+  EXPECT_TRUE(r.band_cases[0].holds);
+  EXPECT_TRUE(r.pass);  // the count stays the nominal's
+  EXPECT_FALSE(*r.holds_across_band);
+  ReportInputs in = Inputs(d_);
+  WriteClaimsJson(rs, in);
+  const YAML::Node root = YAML::LoadFile((d_.path() / "claims.json").string());
+  const YAML::Node cases = root["claims"][0]["band_cases"];
+  ASSERT_EQ(cases.size(), 5u);
+  EXPECT_EQ(cases[4]["case"].as<std::string>(), "engine.mujoco");
+  EXPECT_EQ(cases[4]["value"].as<double>(), 1.25);
+  EXPECT_FALSE(cases[4]["holds"].as<bool>());
+  EXPECT_EQ(cases[0]["value"].as<double>(), 0.95);
+  WriteReportMarkdown(in, p_, rs);
+  const std::string md = Read(d_.path() / "report.md");
+  const std::size_t side = md.find("## Side by side: every claim in each value of a categorical unknown");
+  ASSERT_NE(side, std::string::npos) << md;
+  EXPECT_NE(md.find("| `engine.mujoco` | holds |", side), std::string::npos) << md;
+  EXPECT_NE(md.find("| c | **primary** | `m` | 1 | PASS | 1.25 | **no** |", side), std::string::npos) << md;
+  EXPECT_EQ(md.find("`delay.low` | holds"), std::string::npos) << "the numeric ends stay in the band column";
+  // Without a categorical case there is no such section.
+  Band({{"ok", 0.1, 0.95, "delay.low"}, {"ok", 0.1, 1.05, "delay.high"}, {"ok", 0.1, 1.0, "dome.low"},
+        {"ok", 0.1, 1.0, "dome.high"}});
+  WriteReportMarkdown(in, p_, EvaluateClaims(p_, Inputs(d_)));
+  EXPECT_EQ(Read(d_.path() / "report.md").find("## Side by side"), std::string::npos);
+}
+
 TEST_F(Bands, ADeclaredBandThatWasNotRunIsNullAndSaidSo) {
   const ClaimResult r = EvaluateClaims(p_, Inputs(d_)).at(0);
   EXPECT_FALSE(r.band_low.has_value());
