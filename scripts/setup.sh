@@ -24,7 +24,7 @@ PACKAGES=(
   python3 python3-matplotlib python3-numpy   # figures (Debian's /usr/bin/python3)
   libjs-three                   # three.js (r111), embedded in the pages of `refshape view`
   chromium python3-pil          # the viewer's browser tests (headless chromium; screenshots read with PIL)
-  libmujoco-dev                 # the peer benchmarks bench_peer_mujoco and bench_render_peer (bench/README.md); the build works without it (REFSHAPE_WITH_MUJOCO=AUTO)
+  libmujoco-dev                 # the MuJoCo engine (physics.engine: mujoco) and the peer benchmarks bench_peer_mujoco and bench_render_peer (bench/README.md); the build works without it (REFSHAPE_WITH_MUJOCO=AUTO)
   python3-yaml                  # scripts/calibrate_forearm.py reads the protocol's calibration rules
 )
 

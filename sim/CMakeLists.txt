@@ -9,6 +9,8 @@ add_library(refshape_sim
   src/robot_description.cc
   src/urdf_loader.cc
   src/plant.cc
+  src/plant_factory.cc
+  src/obstacle_kind.cc
   src/obstacle_motion.cc
   src/robot_model.cc
   src/embedded_controller.cc
@@ -27,3 +29,17 @@ target_link_libraries(refshape_sim
   PUBLIC refshape::shaper refshape::io refshape::run_folder yaml-cpp Eigen3::Eigen
   PRIVATE refshape::mesh_io refshape::warnings PkgConfig::BULLET urdfdom::urdfdom_model console_bridge::console_bridge
           ${REFSHAPE_TINYXML_LIBRARY} assimp::assimp PkgConfig::OROCOS_KDL)
+# The MuJoCo engine (physics.engine: mujoco, mujoco_plant.h) when libmujoco-dev is found
+# (cmake/RefshapeMujoco.cmake); without it the factory names the engines this build has.
+include(${PROJECT_SOURCE_DIR}/cmake/RefshapeMujoco.cmake)
+if(REFSHAPE_MUJOCO_FOUND)
+  target_sources(refshape_sim PRIVATE src/mujoco_plant.cc)
+  # MuJoCo's C macros stay out of the unity chunks that hold Bullet's headers.
+  set_source_files_properties(src/mujoco_plant.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  target_compile_definitions(refshape_sim PRIVATE REFSHAPE_HAVE_MUJOCO=1)
+  target_include_directories(refshape_sim SYSTEM PRIVATE ${REFSHAPE_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(refshape_sim PRIVATE ${REFSHAPE_MUJOCO_LIBRARY})
+  message(STATUS "refshape::sim: MuJoCo engine (mjVERSION_HEADER ${REFSHAPE_MUJOCO_VERSION}, ${REFSHAPE_MUJOCO_LIBRARY})")
+else()
+  message(STATUS "refshape::sim: no MuJoCo engine (libmujoco-dev >= 2.2 not found)")
+endif()

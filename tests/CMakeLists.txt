@@ -96,6 +96,14 @@ refshape_add_test(sim_validation_tests
   SOURCES sim/simulation_test.cc sim/lump_test.cc sim/strategies_sim_test.cc
   LIBS refshape::sim)
 
+# The engine-neutral world, the plant factory, the obstacle kinds; the MuJoCo plant when built.
+refshape_add_test(sim_engine_tests
+  SOURCES sim/plant_test_util.cc sim/engine_test.cc
+  LIBS refshape::sim)
+if(REFSHAPE_MUJOCO_FOUND)
+  target_compile_definitions(sim_engine_tests PRIVATE REFSHAPE_HAVE_MUJOCO=1)
+endif()
+
 # The sweep engine, against a fake `refshape run` (tests/experiments/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.
 add_executable(sweep_fake_runner experiments/fake_runner.cc)

@@ -150,7 +150,7 @@ World LoadWorld(const std::filesystem::path& scenario_file) {
   World w;
   w.scenario = LoadScenario(scenario_file);
   if (w.scenario.obstacle.type != ObstacleType::kBox) Fail(scenario_file.string() + ": the peer benchmark needs a box obstacle");
-  if (w.scenario.physics.substeps != 1) Fail(scenario_file.string() + ": the peer benchmark compares single 1-step ticks");
+  if (w.scenario.physics.bullet.substeps != 1) Fail(scenario_file.string() + ": the peer benchmark compares single 1-step ticks");
   w.profile = LoadRobotProfile(w.scenario.robot);
   w.description = LoadRobotDescription(w.profile.urdf);
   FreezeJoints(w.description, w.profile.frozen_joints);
@@ -241,8 +241,8 @@ class BulletWorld {
     const Scenario& s = w.scenario;
     PhysicsConfig p;
     p.dt = s.physics.dt;
-    p.substeps = s.physics.substeps;
-    p.solver_iterations = s.physics.solver_iterations;
+    p.bullet.substeps = s.physics.bullet.substeps;
+    p.bullet.solver_iterations = s.physics.bullet.solver_iterations;
     p.gravity = s.physics.gravity;
     // As sim::Simulation: the rigid hand and the sensor links lumped into the flange, the sensors'
     // shapes with their own material and reading (PhysicsConfig::contact_links).

@@ -16,7 +16,7 @@
 //                 ends: 1..200 in 200 values gives 14, not 14.000000000000002)
 //         log:    v_j = from (to / from)^(j / (count - 1)),  from, to > 0
 //         each written as the shortest decimal text that reads back as exactly v_j. For a key that
-//         takes whole numbers (sim::FindIntegerKey: seed, physics.substeps, ...) every v_j must be
+//         takes whole numbers (sim::FindIntegerKey: seed, physics.bullet.substeps, ...) every v_j must be
 //         whole (a log value within 4 ulps of a whole number is taken as it) and is written in
 //         digits ("100000", not "1e+05"); otherwise the range is refused naming the axis. Listed
 //         and `set` values for such a key must be whole numbers too (1.5 is no seed).

@@ -85,7 +85,7 @@ unknowns:
     source: "docs/models.md (human forearm proxy, M): the QLV time constant of in-vivo indentation of lower-limb soft tissue, 0.05-8.93 s over subjects, sites and postures (Zheng & Mak, J. Biomech. Eng. 121 (1999) 330); the nominal is the range's geometric middle; not calibrated (the two targets cannot fix it)"
   - name: finger_stiffness
     key: hand.finger_stiffness
-    with: {hand.fingers: compliant, physics.substeps: 3}
+    with: {hand.fingers: compliant, physics.bullet.substeps: 3}
     nominal: 10
     low: 2.5
     high: 40

@@ -861,7 +861,7 @@ struct Plant::Impl {
                                                        solver.get(), collision_config.get());
     world->setGravity(btVector3(0, 0, -config.gravity));
     btContactSolverInfo& si = world->getSolverInfo();
-    si.m_numIterations = config.solver_iterations;
+    si.m_numIterations = config.bullet.solver_iterations;
     si.m_leastSquaresResidualThreshold = 1e-7;
     si.m_erp2 = 0.2;
     si.m_globalCfm = 0.0;
@@ -1264,9 +1264,9 @@ struct Plant::Impl {
     // SetJointTorques keeps tau at the dof count, AddSlot keeps one scratch per reading.
     REFSHAPE_DEMAND(tau.size() == static_cast<Eigen::Index>(dof_joint.size()) &&
                     scratch.size() == readings.size());
-    const double h = config.dt / config.substeps;
+    const double h = config.dt / config.bullet.substeps;
     for (SlotScratch& s : scratch) s.impulse.setZero();
-    for (int s = 0; s < config.substeps; ++s) {
+    for (int s = 0; s < config.bullet.substeps; ++s) {
       for (std::size_t k = 0; k < dof_joint.size(); ++k)
         body->addJointTorque(BulletLink(built.joints[dof_joint[k]].child_link),
                              tau[static_cast<Eigen::Index>(k)]);
@@ -1413,7 +1413,7 @@ int Plant::AddStaticBox(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& si
   // The dome's end stop against it (ApplyDomeStop).
   o.tissue = std::make_unique<TissueContact>();
   o.tissue->is_tissue = false;
-  o.tissue->h = m.config.dt / m.config.substeps;
+  o.tissue->h = m.config.dt / m.config.bullet.substeps;
   o.tissue->travels = &m.travels;
   o.body->setUserPointer(o.tissue.get());
   o.body->setCollisionFlags(o.body->getCollisionFlags() | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
@@ -1468,7 +1468,7 @@ int Plant::AddForearmProxy(const ForearmConfig& f, AnchorProfile anchor_profile)
   o.tissue->model = f.tissue_model;
   o.tissue->config = f;
   o.tissue->damping = f.skin_damping;
-  o.tissue->h = m.config.dt / m.config.substeps;  // the solver's time step
+  o.tissue->h = m.config.dt / m.config.bullet.substeps;  // the solver's time step
   o.tissue->now = m.time;
   o.tissue->travels = &m.travels;
   o.tissue->pairs.reserve(32);  // an indenter each: no allocation in the tick

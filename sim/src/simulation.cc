@@ -16,7 +16,8 @@
 #include "refshape/io/input_error.h"
 #include "refshape/io/stop_signal.h"
 #include "refshape/io/yaml_reader.h"
-#include "refshape/sim/plant.h"
+#include "refshape/sim/obstacle_kind.h"
+#include "refshape/sim/plant_factory.h"
 #include "refshape/sim/robot_cache.h"
 #include "refshape/sim/robot_model.h"
 #include "refshape/sim/robot_profile.h"
@@ -42,7 +43,8 @@ struct Simulation::Impl {
   RobotDescription plant_description;  // what the plant simulates: `description`, or with compliant fingers movable
   RobotDescription model_description;  // lumped (see LumpFixedLinks): what the controller's model knows
   int model_controlled_link = -1;
-  std::optional<Plant> plant;
+  World world;                        // what the plant simulates (world.h), engine-neutral
+  std::unique_ptr<PlantPort> plant;   // the world on the scenario's engine (plant_factory.h)
   std::optional<RobotModel> model;  // the controller's own model
   std::optional<EmbeddedController> controller;
   std::optional<DifferentialIk> ik;
@@ -62,7 +64,8 @@ struct Simulation::Impl {
   void Setup();
   // The steps of Setup, in its order; each builds one component from its config.
   void LoadRobot(const std::filesystem::path& profile_file);
-  void MakePlant(const PhysicsConfig& physics, const SensorConfig& sensor);
+  void MakeWorld(const PhysicsConfig& physics, const SensorConfig& sensor);
+  void MakePlant(const PhysicsConfig& physics);
   std::vector<JointServo> FingerServos(const PhysicsConfig& physics) const;
   void MakeObstacle(const ObstacleConfig& config);
   void MakeControllerModel(const PhysicsConfig& physics, const ControllerScenarioConfig& config);
@@ -142,11 +145,12 @@ void ApplySensorSphere(const RobotProfile& p, std::size_t i, Link* link) {
 void Simulation::Impl::Setup() {
   const Scenario& s = scenario;
   LoadRobot(s.robot);
-  MakePlant(s.physics, s.sensor);
+  MakeWorld(s.physics, s.sensor);
   MakeObstacle(s.obstacle);
   MakeControllerModel(s.physics, s.controller);
   MakeIk(s.physics, s.controller);
   MakeStartPosture(s.trajectory);
+  MakePlant(s.physics);
   MakeController(s.physics, s.controller);
   MakeNominalTrajectory(s.trajectory);
   MakeStrategy(s.strategy);
@@ -212,25 +216,30 @@ io::InputError Simulation::Impl::RobotError(const std::exception& e) const {
                         "the robot of " + profile.urdf.string() + " cannot be built: " + e.what());
 }
 
-// The Bullet world with the robot; the sensor links get the dome's contact material. The rigid
-// parts are lumped into one Bullet body each (the frozen hand into the flange, the sensor links
-// too: with compliant fingers into their distal phalanges), the sensor links as contact links
-// (PhysicsConfig::contact_links: their shapes keep their own contact reading and material, per
-// contact point); `hand.rigid: per_link` simulates one Bullet link per URDF link instead.
-void Simulation::Impl::MakePlant(const PhysicsConfig& physics, const SensorConfig& sensor) {
-  PhysicsConfig config = physics;
-  config.lump_rigid_links = scenario.hand.rigid == RigidParts::kLumped;
-  for (const SensorSpec& spec : profile.sensors) config.contact_links.push_back(spec.link);
+// The world (world.h): the robot with its rigid parts lumped (the frozen hand into the flange, the
+// sensor links too: with compliant fingers into their distal phalanges), the sensor links as contact
+// links (their shapes keep their own contact reading and the dome's material, per contact point);
+// `hand.rigid: per_link` keeps one body per URDF link instead. Each dome's end stop is its height:
+// the profile's sphere radius (sensor_links follow profile.sensors).
+void Simulation::Impl::MakeWorld(const PhysicsConfig& physics, const SensorConfig& sensor) {
   const bool compliant = scenario.hand.fingers == FingerMode::kCompliant;
-  if (compliant) config.joint_servos = FingerServos(physics);
+  world.robot = compliant ? plant_description : description;
+  world.X_WB = profile.X_WB;
+  world.lump_rigid_links = scenario.hand.rigid == RigidParts::kLumped;
+  for (const SensorSpec& spec : profile.sensors) world.contact_links.push_back(spec.link);
+  if (compliant) world.joint_servos = FingerServos(physics);
+  for (std::size_t i = 0; i < sensor_links.size(); ++i)
+    world.link_materials.push_back({profile.sensors[i].link, sensor.dome(profile.sensors[i].radius)});
+}
+
+// The world on the scenario's engine (plant_factory.h). What the plant refuses of the user's profile
+// and URDF (checked by LoadRobot and by the loader) is bad input, reported with both files.
+void Simulation::Impl::MakePlant(const PhysicsConfig& physics) {
   try {
-    plant.emplace(compliant ? plant_description : description, profile.X_WB, config);
+    plant = sim::MakePlant(world, physics, scenario.file.string());
   } catch (const std::invalid_argument& e) {
     throw RobotError(e);
   }
-  // Each dome's end stop is its height: the profile's sphere radius (sensor_links follow profile.sensors).
-  for (std::size_t i = 0; i < sensor_links.size(); ++i)
-    plant->SetLinkContactMaterial(sensor_links[i], sensor.dome(profile.sensors[i].radius));
 }
 
 // Compliant fingers: each frozen joint that is not a <mimic> follower is held at its profile value by
@@ -252,7 +261,7 @@ std::vector<JointServo> Simulation::Impl::FingerServos(const PhysicsConfig& phys
       q[static_cast<Eigen::Index>(k)] = h->second;
   }
   const Eigen::MatrixXd H = hand_model.MassMatrix(q);
-  const double h = physics.dt / physics.substeps;
+  const double h = physics.dt / physics.substeps();
   std::vector<JointServo> servos;
   for (std::size_t k = 0; k < movable.size(); ++k) {
     const Joint& j = plant_description.joints[static_cast<std::size_t>(plant_description.JointIndex(
@@ -262,14 +271,14 @@ std::vector<JointServo> Simulation::Impl::FingerServos(const PhysicsConfig& phys
     const double inertia = H(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k));
     const double load = (h * h * hand.finger_stiffness + 2 * h * hand.finger_damping) / inertia;
     if (!(load <= 1.0)) {
-      const int needed = static_cast<int>(std::ceil(physics.substeps * load));  // load falls at least as h
+      const int needed = static_cast<int>(std::ceil(physics.substeps() * load));  // load falls at least as h
       throw io::InputError(
           {scenario.file.string(), 0}, "hand.fingers", "compliant",
-          "is unstable at physics.dt / physics.substeps = " + io::ShortNumberText(h) + " s for joint '" +
+          "is unstable at physics.dt / " + std::string(physics.substeps_key()) + " = " + io::ShortNumberText(h) + " s for joint '" +
               j.name + "' (inertia " + io::ShortNumberText(inertia) + " kg m^2, hand.finger_stiffness " +
               io::ShortNumberText(hand.finger_stiffness) + ", hand.finger_damping " +
               io::ShortNumberText(hand.finger_damping) + ": (h^2 K + 2 h D) / I = " + io::ShortNumberText(load) + ")",
-          "(h^2 K + 2 h D) / I <= 1, e.g. physics.substeps >= " + std::to_string(needed) +
+          "(h^2 K + 2 h D) / I <= 1, e.g. " + std::string(physics.substeps_key()) + " >= " + std::to_string(needed) +
               " or a smaller stiffness or damping");
     }
     servos.push_back({j.name, it->second, hand.finger_stiffness, hand.finger_damping});
@@ -277,12 +286,10 @@ std::vector<JointServo> Simulation::Impl::FingerServos(const PhysicsConfig& phys
   return servos;
 }
 
+// The scenario's one obstacle (obstacle_kind.h); a kind that builds a body is obstacle 0.
 void Simulation::Impl::MakeObstacle(const ObstacleConfig& config) {
-  switch (config.type) {
-    case ObstacleType::kBox: obstacle = plant->AddStaticBox(config.box); break;
-    case ObstacleType::kForearm: obstacle = plant->AddForearmProxy(config.forearm); break;
-    case ObstacleType::kNone: break;
-  }
+  world.obstacles.push_back(config);
+  if (ObstacleKindOf(config.type).scene_body(config)) obstacle = 0;
 }
 
 // The controller's model: the same robot with the rigid (frozen) hand lumped into the flange link,
@@ -344,7 +351,8 @@ void Simulation::Impl::MakeStartPosture(const TrajectoryConfig& config) {
                        "an end point the controlled point can reach in a straight line");
   }
   ik->Reset(q_start);
-  plant->SetState(q_start, Eigen::VectorXd::Zero(facts.num_dofs));
+  world.q0 = q_start;
+  world.qd0 = Eigen::VectorXd::Zero(facts.num_dofs);
 }
 
 // The embedded joint controller: pd_gravity takes the profile's gains, computed_torque the scenario's
@@ -449,19 +457,7 @@ void Simulation::Impl::BuildScene() {
     scene_links.push_back(static_cast<int>(l));
   }
   if (obstacle >= 0) {
-    run_folder::Visual v;
-    if (scenario.obstacle.type == ObstacleType::kBox) {
-      v.type = run_folder::Visual::Type::kBox;
-      v.size = scenario.obstacle.box.size;
-      v.rgba = Eigen::Vector4d(0.62, 0.45, 0.26, 1.0);  // wood
-      scene.bodies.push_back({"wooden_surface", {v}});
-    } else {
-      v.type = run_folder::Visual::Type::kCapsule;
-      v.radius = scenario.obstacle.forearm.radius;
-      v.length = scenario.obstacle.forearm.length - 2 * v.radius;  // between the sphere centres
-      v.rgba = Eigen::Vector4d(0.87, 0.68, 0.56, 1.0);  // skin
-      scene.bodies.push_back({"forearm_proxy", {v}});
-    }
+    scene.bodies.push_back(*ObstacleKindOf(scenario.obstacle.type).scene_body(scenario.obstacle));
     scene_links.push_back(-1);
   }
   // The force arrow is drawn at the first sensor's link (the scene has a body for it when it has a
@@ -481,6 +477,7 @@ Simulation::~Simulation() = default;
 
 const run_folder::Scene& Simulation::scene() const { return impl_->scene; }
 const Simulation::Facts& Simulation::facts() const { return impl_->facts; }
+const World& Simulation::world() const { return impl_->world; }
 
 std::unique_ptr<TickStrategy> Simulation::Impl::MakeTickStrategy(const StrategyConfig& config) {
   if (reference) return std::make_unique<ReferenceLevelStrategy>(*reference);
@@ -496,7 +493,7 @@ SimulationResult Simulation::Run() {
   Impl& m = *impl_;
   const Scenario& s = m.scenario;
   TickLoopParts parts;
-  parts.plant = &*m.plant;
+  parts.plant = m.plant.get();
   parts.sensors = &m.sensors;
   parts.trajectory = &*m.trajectory;
   parts.strategy = m.strategy.get();
@@ -514,7 +511,7 @@ SimulationResult Simulation::Run() {
   parts.duration = s.duration;
   // Poses are for rendering: a metrics-only record has none (and takes no time for them).
   parts.pose_rate = s.record.level == RecordLevel::kMetrics ? 0.0 : s.record.pose_rate;
-  parts.iso_region = s.obstacle.type == ObstacleType::kForearm ? "lower_arm" : "none";
+  parts.iso_region = std::string(ObstacleKindOf(s.obstacle.type).iso_region);
   // The ISO/TS 15066 pressure's contact: the smallest sensor dome (the sharpest indenter). The
   // forearm proxy recoils on its mount, so its contact is never clamped (MetricsOptions default).
   for (std::size_t i = 0; i < m.profile.sensors.size(); ++i)
@@ -540,9 +537,8 @@ SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::pa
   if (!scenario.file.empty()) out.info.inputs.emplace_back("scenario", scenario.file);
   out.info.inputs.emplace_back("robot_profile", scenario.robot);
   out.info.inputs.emplace_back("urdf", sim.facts().urdf);
-  if (scenario.obstacle.type == ObstacleType::kForearm &&
-      scenario.obstacle.forearm.motion.profile == MotionProfile::kCsv)
-    out.info.inputs.emplace_back("obstacle_motion", scenario.obstacle.forearm.motion.file);
+  for (const std::filesystem::path& file : ObstacleKindOf(scenario.obstacle.type).inputs(scenario.obstacle))
+    out.info.inputs.emplace_back("obstacle_motion", file);
   out.resolved_scenario_yaml = ResolvedScenarioYaml(scenario);
   out.record = result.record;
   if (scenario.record.level == RecordLevel::kMetrics) {

@@ -185,7 +185,7 @@ TEST_F(SweepSpecTest, IntegerKeysGetWholeNumbersOrARefusalNamingTheAxis) {
   SweepSpec s = Load(dir_,
                      "base: base.yaml\naxes:\n"
                      "  - {key: seed, range: {from: 0, to: 100000, count: 3}}\n"
-                     "  - {key: physics.substeps, range: {from: 1, to: 100, count: 3, scale: log}}\n");
+                     "  - {key: physics.bullet.substeps, range: {from: 1, to: 100, count: 3, scale: log}}\n");
   EXPECT_EQ(s.axes[0].values, (std::vector<std::string>{"0", "50000", "100000"}));
   EXPECT_EQ(s.axes[1].values, (std::vector<std::string>{"1", "10", "100"}));
   // A range that does not land on whole numbers is refused for an integer key, not for others.
@@ -195,9 +195,9 @@ TEST_F(SweepSpecTest, IntegerKeysGetWholeNumbersOrARefusalNamingTheAxis) {
                 "takes whole numbers; allowed: a range that lands on whole numbers (linear: whole from "
                 "and to, and (to - from) / (count - 1) whole), or a list of values");
   EXPECT_NE(ErrorOf(dir_, "base: base.yaml\naxes:\n  - {key: record.decimation, range: {from: 1, to: 1000, "
-                          "count: 4, scale: log}}\n  - {key: physics.substeps, range: {from: 1, to: "
+                          "count: 4, scale: log}}\n  - {key: physics.bullet.substeps, range: {from: 1, to: "
                           "100, count: 4, scale: log}}\n")
-                .find("axis 'physics.substeps' (axes[1].range): value 1 of 4 is 4.6415888336127"),
+                .find("axis 'physics.bullet.substeps' (axes[1].range): value 1 of 4 is 4.6415888336127"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir_, "base: base.yaml\naxes:\n  - {key: seed, range: {from: 0.5, to: 2.5, count: 3}}\n")
                 .find("axis 'seed' (axes[0].range): value 0 of 3 is 0.5"),

@@ -791,9 +791,9 @@ TEST(PlantConfigs, OutsideTheirDeclaredRangesAreRefusedByName) {
             "Plant::AddStaticBox: BoxConfig: size[1] = 0 is out of range: must be a finite number > 0 and <= 10 (m)");
   EXPECT_EQ(message([&] { plant.AddStaticBox(BoxConfig{}); }), "no error");
   PhysicsConfig p;
-  p.substeps = 0;
+  p.bullet.substeps = 0;
   EXPECT_EQ(message([&] { Plant(d, Eigen::Isometry3d::Identity(), p); }),
-            "PhysicsConfig: substeps = 0 is out of range: must be a whole number in [1, 100]");
+            "PhysicsConfig: bullet.substeps = 0 is out of range: must be a whole number in [1, 100]");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1009,7 +1009,7 @@ TEST(PlantConstraints, JointLimitHoldsAFallingArm) {
 TEST(PlantContact, SubstepsGiveTheSameStaticForce) {
   // With 4 substeps the reading is still the mean force over the Step.
   PhysicsConfig cfg;
-  cfg.substeps = 4;
+  cfg.bullet.substeps = 4;
   Plant plant(LoadRobotDescription(WriteFile("slider.urdf", SliderUrdf(false))),
               Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.2)), cfg);
   const int tip = plant.description().LinkIndex("tip");
@@ -1255,7 +1255,7 @@ TEST(PlantLumping, ContactLinksPressTheForearmAndRideCompliantFingersAsSeparateL
     std::map<std::string, double> frozen = profile.frozen_joints;
     PhysicsConfig separate;
     separate.lump_rigid_links = true;
-    separate.substeps = 4;
+    separate.bullet.substeps = 4;
     if (compliant)
       for (const char* j : {"ffj4", "ffj3", "ffj2"}) {
         frozen.erase(j);
@@ -1357,7 +1357,7 @@ TEST(PlantServo, FingertipDeflectionIsTheJointStiffnessThroughTheFingerJacobian)
   const std::map<std::string, double> target{{"ffj4", 0.1}, {"ffj3", 0.3}, {"ffj2", 0.3}};
   PhysicsConfig c;
   c.gravity = 0.0;
-  c.substeps = 4;
+  c.bullet.substeps = 4;
   c.lump_rigid_links = true;
   c.separate_links = {"ff_sensor"};
   for (const auto& [joint, q] : target) c.joint_servos.push_back({joint, q, kK, kD});

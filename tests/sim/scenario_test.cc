@@ -123,7 +123,7 @@ TEST_F(ScenarioTest, ErrorsNameFileLineKeyValueAndAllowed) {
   EXPECT_NE(ErrorOf("robot: nothere.yaml\n").find(":1: key 'robot': value 'nothere.yaml' does not name an existing file"),
             std::string::npos);
   EXPECT_NE(ErrorOf("robot: robot.yaml\nduration: -1\n").find("key 'duration'"), std::string::npos);
-  EXPECT_NE(ErrorOf("robot: robot.yaml\nphysics: {substeps: 1.5}\n").find("not a whole number"), std::string::npos);
+  EXPECT_NE(ErrorOf("robot: robot.yaml\nphysics: {bullet: {substeps: 1.5}}\n").find("not a whole number"), std::string::npos);
   EXPECT_NE(ErrorOf("robot: robot.yaml\ntrajectory:\n  start: [1, 2]\n").find(":3: key 'trajectory.start'"),
             std::string::npos);
   EXPECT_NE(ErrorOf("robot: robot.yaml\nsensor: {noise: abc}\n").find("value 'abc' is not a finite number"),
@@ -209,12 +209,12 @@ TEST_F(ScenarioTest, DuplicateKeysAndSecondDocumentsAreRefused) {
 }
 
 TEST(IntegerKeys, AreReadFromTheSchema) {
-  for (const char* key : {"seed", "physics.substeps", "physics.solver_iterations", "record.decimation"})
+  for (const char* key : {"seed", "physics.bullet.substeps", "physics.bullet.solver_iterations", "physics.mujoco.substeps", "record.decimation"})
     EXPECT_TRUE(FindIntegerKey(key).has_value()) << key;
-  for (const char* key : {"duration", "physics.dt", "strategy.shaper.k", "substeps", "record"})
+  for (const char* key : {"duration", "physics.dt", "strategy.shaper.k", "substeps", "physics.substeps", "record"})
     EXPECT_FALSE(FindIntegerKey(key).has_value()) << key;
-  EXPECT_EQ(FindIntegerKey("physics.substeps")->lo, 1);
-  EXPECT_EQ(FindIntegerKey("physics.substeps")->hi, 100);
+  EXPECT_EQ(FindIntegerKey("physics.bullet.substeps")->lo, 1);
+  EXPECT_EQ(FindIntegerKey("physics.bullet.substeps")->hi, 100);
   EXPECT_EQ(FindIntegerKey("seed")->hi, 2147483647);
 }
 

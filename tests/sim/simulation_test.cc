@@ -242,7 +242,7 @@ TEST(SimulationValidation, LumpedRigidHandGivesThePerLinkFingertipTrajectory) {
 TEST(SimulationValidation, CompliantFingersLowerTheImpactPeak) {
   auto run = [](const char* fingers) {
     Simulation sim(Wood({ParseOverride("duration=2.6"), ParseOverride("record.pose_rate=0"),
-                         ParseOverride("physics.substeps=2"), ParseOverride(std::string("hand.fingers=") + fingers)}));
+                         ParseOverride("physics.bullet.substeps=2"), ParseOverride(std::string("hand.fingers=") + fingers)}));
     EXPECT_EQ(sim.facts().num_dofs, 7);
     return sim.Run();
   };
@@ -265,7 +265,7 @@ TEST(SimulationSetup, CompliantFingersTooStiffForTheStepAreABadInput) {
   } catch (const io::InputError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("hand.fingers"), std::string::npos) << m;
-    EXPECT_NE(m.find("physics.substeps >= 2"), std::string::npos) << m;
+    EXPECT_NE(m.find("physics.bullet.substeps >= 2"), std::string::npos) << m;
   }
 }
 

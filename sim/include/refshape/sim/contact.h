@@ -1,4 +1,4 @@
-// Contact materials and contact readings of the Bullet plant (plain data, no Bullet types).
+// Contact materials and contact readings of the plants (plain data, no engine types).
 #pragma once
 
 #include <Eigen/Core>
@@ -6,7 +6,8 @@
 
 namespace refshape::sim {
 
-// A body's compliant-contact material, SI units.
+// A body's compliant-contact material, SI units; both engines take a pair's values as below (the
+// MuJoCo plant's mapping to its soft constraint: mujoco_plant.h).
 //
 // Bullet turns the pair's values into an implicit spring-damper on each contact's normal row
 // (erp = dt k / (dt k + c), cfm = 1 / (dt k + c)): at rest F_n = k depth. For a PAIR of bodies
@@ -32,25 +33,28 @@ struct ContactMaterial {
 // The OptoForce dome default (docs/models.md: 2e4 N/m, 20 N s/m, estimates).
 inline ContactMaterial OptoForceDomeMaterial() { return {2.0e4, 20.0, 1.0}; }
 
-// What one body felt during the last Plant::Step(), from every contact manifold it is part of.
+// What one body felt during the last Step of a plant (PlantPort), on either engine. The contract, in
+// no engine's terms: a plant advances a Step of dt in one or more internal steps of h (its own
+// substeps); over each it has a set of contact points between this body and the others, each with a
+// point, a normal, an overlap and the force exchanged there.
 struct ContactReading {
-  // Force exerted BY everything else ON this body, world frame [N]: the normal impulse plus both
-  // friction impulses of every contact point, summed over all manifolds and all substeps of the step,
-  // divided by the step's dt (the mean force over the step).
+  // Force exerted BY everything else ON this body, world frame [N]: the normal and friction forces of
+  // every contact point, integrated over the whole Step and divided by dt (the mean force over the
+  // Step; with one internal step, the force of that step).
   Eigen::Vector3d F_W = Eigen::Vector3d::Zero();
-  // Normal-impulse-weighted mean contact point (midway between the two bodies' surface points)
+  // Normal-force-weighted mean contact point (midway between the two bodies' surface points)
   // and mean contact normal (unit, pointing INTO this body, i.e. the direction it is pushed) [m, -],
-  // from the last substep; zero when not in contact.
+  // at the plant's last internal step of the Step; zero when not in contact.
   Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();
   Eigen::Vector3d n_W = Eigen::Vector3d::Zero();
-  double penetration = 0.0;  // deepest penetration over the contact points of the last substep [m], >= 0
+  double penetration = 0.0;  // deepest overlap over the contact points of that last internal step [m], >= 0
   // The same overlap split between the two bodies' deformations at the deepest point: the forearm's
   // tissue indentation (0 for any other obstacle) and the robot's compliant layer (the sensor dome's
   // compression; 0 for a rigid link); penetration = tissue_depth + dome_compression at that point
   // (with a compliant box the box's own deformation is the rest).
   double tissue_depth = 0.0;
   double dome_compression = 0.0;
-  int num_points = 0;        // contact points with a positive normal impulse in the last substep
+  int num_points = 0;        // contact points with a positive normal force at that last internal step
   bool in_contact = false;   // num_points > 0
 };
 

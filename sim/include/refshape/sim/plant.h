@@ -53,6 +53,7 @@
 #include "refshape/sim/plant_config.h"
 #include "refshape/sim/plant_port.h"
 #include "refshape/sim/robot_description.h"
+#include "refshape/sim/world.h"
 
 namespace refshape::sim {
 
@@ -62,8 +63,9 @@ namespace refshape::sim {
 // frame). It must not allocate or throw.
 using AnchorProfile = std::function<void(double t, Eigen::Vector3d* dp_WA, Eigen::Vector3d* v_WA)>;
 
-// The Bullet world behind the tick loop's PlantPort (final: calls through a Plant are direct).
-class Plant final : public PlantPort {
+// The Bullet world behind the tick loop's PlantPort, built by the factory (plant_factory.h) through
+// EnginePlant (final: calls through a Plant are direct).
+class Plant final : public EnginePlant {
  public:
   // X_WB: pose of the root link's frame in the world. Throws io::InputError (file = description.source)
   // for a description the plant cannot build (chained mimics, unreadable meshes) and
@@ -76,7 +78,7 @@ class Plant final : public PlantPort {
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
 
-  int num_dofs() const;   // movable joints, RobotDescription::MovableJoints() order
+  int num_dofs() const override;   // movable joints, RobotDescription::MovableJoints() order
   int num_links() const;  // description links (the link_index of LinkPose/LinkContact)
   // Bodies Bullet simulates, the fixed base included: num_links() with one Bullet link per
   // description link; fewer with PhysicsConfig::lump_rigid_links (each rigid group is one body).
@@ -88,7 +90,7 @@ class Plant final : public PlantPort {
   // Sets q [rad|m] and q' [rad/s|m/s] (sizes num_dofs(); throws std::invalid_argument otherwise) and
   // updates every pose; the contact readings are cleared. Entries of mimic followers are ignored:
   // they are set from their leaders (q() then shows the values used).
-  void SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  void SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
   // Generalised forces [N m | N] for the next Step only (held over its substeps). Returns false and
   // applies nothing if the size is not num_dofs() or a value is not finite.
   bool SetJointTorques(const Eigen::VectorXd& tau) override;
@@ -109,7 +111,7 @@ class Plant final : public PlantPort {
   // Setup: the link's compliant-contact material (e.g. OptoForceDomeMaterial() for sensor links); a
   // lumped link only if it is a contact link. Throws std::invalid_argument for a bad index, a link
   // without collision geometry, a lumped link that is not a contact link or a bad value.
-  void SetLinkContactMaterial(int link_index, const ContactMaterial& material);
+  void SetLinkContactMaterial(int link_index, const ContactMaterial& material) override;
 
   // Obstacles (setup). Each returns an obstacle id 0, 1, ... in order of creation.
   // A static box: centre pose X_WO, full extents `size` [m] (> 0).
@@ -123,6 +125,9 @@ class Plant final : public PlantPort {
   // std::invalid_argument for a config outside ForearmConfig's ranges and io::InputError for a bad
   // csv trajectory file.
   int AddForearmProxy(const ForearmConfig& config, AnchorProfile anchor_profile = {});
+  // The factory's calls (world.h): AddStaticBox(config), AddForearmProxy(config).
+  int AddBox(const BoxConfig& config) override { return AddStaticBox(config); }
+  int AddForearm(const ForearmConfig& config) override { return AddForearmProxy(config); }
   Eigen::Isometry3d ObstaclePose(int id) const override;
   Eigen::Vector3d ObstacleVelocity(int id) const override;  // linear velocity of its centre [m/s], world
   Eigen::Vector3d ObstacleAngularVelocity(int id) const override;  // [rad/s], world

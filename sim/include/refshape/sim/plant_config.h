@@ -33,11 +33,59 @@ struct JointServo {
   double damping = 0.0;    // D [N m s/rad | N s/m], >= 0
 };
 
+// The physics engine behind the plant (plant_factory.h): Bullet's Featherstone multibody (plant.h,
+// the default) or MuJoCo (mujoco_plant.h). Both are built from the same World (world.h).
+enum class Engine { kBullet, kMujoco };
+
+inline constexpr std::array<std::pair<Engine, std::string_view>, 2> kEngineNames{{
+    {Engine::kBullet, "bullet"},
+    {Engine::kMujoco, "mujoco"},
+}};
+
+// Bullet's own settings (scenario keys physics.bullet.*).
+struct BulletSettings {
+  int substeps = 1;            // Bullet steps per Step (h = dt / substeps)
+  int solver_iterations = 50;  // its sequential-impulse iterations per step
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("substeps", &substeps, io::Range::Whole(1, 100));
+    a->Visit("solver_iterations", &solver_iterations, io::Range::Whole(1, 1000));
+  }
+};
+
+// MuJoCo's own settings (scenario keys physics.mujoco.*; mujoco_plant.h gives the contact mapping).
+// Every contact row is a soft constraint of constant impedance d (solimp d0 = d_width = impedance),
+// its reference set from the pair's SI stiffness and damping so that the normal force is
+// k depth + c depth' (to A / R, R = (1 - d) / d A0: d -> 0 makes the constraint the SI spring);
+// an elliptic cone whose friction rows are impratio times stiffer (impratio -> inf: sticking holds).
+struct MujocoSettings {
+  int substeps = 1;                 // MuJoCo steps per Step (h = dt / substeps)
+  int solver_iterations = 100;      // Newton iterations (at most)
+  double impedance = 0.001;         // d [-]
+  double impratio = 1000.0;         // friction-to-normal impedance ratio [-]
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("substeps", &substeps, io::Range::Whole(1, 100));
+    a->Visit("solver_iterations", &solver_iterations, io::Range::Whole(1, 1000));
+    a->Visit("impedance", &impedance, io::Range::Closed(0.0001, 0.9999));
+    a->Visit("impratio", &impratio, io::Range::Closed(1.0, 1e6));
+  }
+};
+
 struct PhysicsConfig {
   double dt = 1e-3;            // one Step = one control tick [s]
-  int substeps = 1;            // Bullet steps per Step (h = dt / substeps)
-  int solver_iterations = 50;
   double gravity = 9.81;       // [m/s^2], along -z of the world
+  Engine engine = Engine::kBullet;
+  BulletSettings bullet;
+  MujocoSettings mujoco;
+
+  // The chosen engine's substeps (its step h = dt / substeps) and their scenario key.
+  int substeps() const { return engine == Engine::kMujoco ? mujoco.substeps : bullet.substeps; }
+  const char* substeps_key() const {
+    return engine == Engine::kMujoco ? "physics.mujoco.substeps" : "physics.bullet.substeps";
+  }
 
   // Plant-only settings (not in the scenario; the Plant checks them itself).
   double contact_breaking_threshold = 0.001;  // [m] absolute, in (0, 0.1): contact points kept up to this gap
@@ -66,9 +114,10 @@ struct PhysicsConfig {
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit("dt", &dt, io::Range::Closed(1e-5, 1e-2, "s"));
-    a->Visit("substeps", &substeps, io::Range::Whole(1, 100));
-    a->Visit("solver_iterations", &solver_iterations, io::Range::Whole(1, 1000));
     a->Visit("gravity", &gravity, io::Range::Closed(0.0, 100.0, "m/s^2"));
+    a->Visit("engine", &engine, kEngineNames);
+    a->Visit("bullet", &bullet);
+    a->Visit("mujoco", &mujoco);
   }
 };
 

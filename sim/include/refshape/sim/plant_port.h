@@ -1,14 +1,15 @@
 // PlantPort: the narrow view of the world the tick loop (tick_loop.h) needs, and nothing more: what a
 // real robot's interface gives (q, q', the sensor links' contact forces), what the recorder needs for
 // the record and the rendering (the controlled link's and the obstacle's pose, the obstacle's
-// contact), the torque command, one step, and a finite check. The Bullet Plant (plant.h) implements
-// it; tests drive the same tick loop against a small fake plant (tests/sim/tick_loop_test.cc).
+// contact), the torque command, one step, and a finite check. Both engines' plants implement it
+// (Bullet's Plant, plant.h; MujocoPlant, mujoco_plant.h; built by the factory, plant_factory.h);
+// tests drive the same tick loop against a small fake plant (tests/sim/tick_loop_test.cc).
 //
 // Indices are the plant's: `link_index` a RobotDescription link, `obstacle` an id returned when the
-// obstacle was added. Units and frames as in plant.h (SI, world frame W, forces of the environment ON
-// the body, mean over the last step).
+// obstacle was added. SI units, world frame W; a contact reading is the force of the environment ON
+// the body, mean over the last Step (contact.h ContactReading: the contract in no engine's terms).
 //
-// Real-time contract (per tick, as Plant's): no call throws or allocates; an out-of-range index
+// Real-time contract (per tick, on every engine): no call throws or allocates; an out-of-range index
 // gives an identity pose or an empty reading, never undefined behaviour. The seam costs a handful of
 // virtual calls per tick, against ~50 us of CPU per tick of the wood scenario (measured when the loop
 // moved behind this interface: no change in that scenario's run time beyond the shared host's noise).

@@ -117,7 +117,7 @@ Scenario LoadScenario(const std::filesystem::path& path, const std::vector<Overr
 // The fully resolved scenario as YAML text (every default written out).
 std::string ResolvedScenarioYaml(const Scenario& scenario);
 
-// A key of the schema that takes a whole number (seed, physics.substeps, record.decimation, ...)
+// A key of the schema that takes a whole number (seed, physics.bullet.substeps, record.decimation, ...)
 // and its allowed range, read from the same Serialize as LoadScenario; nullopt for any other path.
 // Lets a sweep refuse a value that is not a whole number before any run (scenarios/README.md).
 struct IntegerKey {

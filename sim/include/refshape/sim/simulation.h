@@ -1,9 +1,10 @@
 // Simulation: one scenario, set up once and run tick by tick (docs/law.md "One control tick").
 //
-// Setup builds, from the scenario and its robot profile, the run's components: the Bullet plant with
-// its obstacle, the sensor models, the nominal quintic, the strategy (tick_strategy.h), the
+// Setup builds, from the scenario and its robot profile, the run's components: the World (world.h:
+// robot, materials, finger servos, obstacle, start state) and from it the plant on the scenario's
+// engine (plant_factory.h), the sensor models, the nominal quintic, the strategy (tick_strategy.h), the
 // differential IK and the fixed embedded controller on the controller's own RobotModel (KDL, from the
-// same URDF), which never reads Bullet's state beyond what a real robot measures (q, q', the sensor
+// same URDF), which never reads the plant's state beyond what a real robot measures (q, q', the sensor
 // forces). Run hands them to the TickLoop (tick_loop.h: sense -> strategy -> controller -> record ->
 // plant, once per tick, and nothing else steps the world).
 #pragma once
@@ -15,6 +16,7 @@
 #include "refshape/run_folder/scene.h"
 #include "refshape/sim/scenario.h"
 #include "refshape/sim/tick_loop.h"  // SimulationResult
+#include "refshape/sim/world.h"
 
 namespace refshape::sim {
 
@@ -32,6 +34,10 @@ class Simulation {
 
   // The scene (bodies, visuals, the body carrying the force arrow) for the run folder.
   const run_folder::Scene& scene() const;
+
+  // The engine-neutral world the plant was built from (world.h): a benchmark or a cross-engine test
+  // builds the same scenario's plant on any engine with MakePlant(world(), physics).
+  const World& world() const;
 
   // Setup facts, for tests and reports.
   struct Facts {

@@ -1,5 +1,5 @@
 strategy: {type: stop}
 physics:
   dt: 0.002
-  substeps: 2
+  gravity: 9.81
   dt: 0.001
