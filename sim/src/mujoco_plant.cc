@@ -14,6 +14,7 @@
 
 #include "refshape/io/config_archive.h"
 #include "refshape/sim/obstacle_motion.h"
+#include "refshape/sim/plant_factory.h"
 #include "refshape/sim/robot_profile.h"
 #include "refshape/sim/soft_tissue.h"
 
@@ -202,9 +203,8 @@ struct MujocoPlant::Impl {
             x << " type=\"cylinder\" size=\"" << MjNum(geo.radius) << " " << MjNum(geo.length / 2) << "\"";
             break;
           case Geometry::Type::kMesh:
-            throw std::invalid_argument("MujocoPlant: link '" + link.name + "' of " + r.source +
-                                        " has a mesh collision, which the MuJoCo plant does not build "
-                                        "(box, sphere and cylinder only); use physics.engine: bullet");
+            throw UnsupportedByEngine("the MuJoCo plant does not build link '" + link.name + "' of " + r.source +
+                                        ": a mesh collision (box, sphere and cylinder only)");
         }
         x << " mass=\"0\"/>\n";
         geoms.push_back(name);
@@ -550,9 +550,8 @@ int MujocoPlant::AddForearm(const ForearmConfig& config) {
   o.forearm = config;
   o.motion = ObstacleMotion(config.motion);
   if (o.motion.rotates())
-    throw std::invalid_argument(
-        "the MuJoCo plant does not rotate the forearm (obstacle.forearm.motion with a rotation); "
-        "use physics.engine: bullet");
+    throw UnsupportedByEngine(
+        "the MuJoCo plant does not rotate the forearm (obstacle.forearm.motion with a rotation)");
   o.X_WO = PoseFromXyzRpy(config.center, config.rpy);
   impl_->obstacles.push_back(std::move(o));
   impl_->dirty = true;

@@ -237,6 +237,10 @@ void Simulation::Impl::MakeWorld(const PhysicsConfig& physics, const SensorConfi
 void Simulation::Impl::MakePlant(const PhysicsConfig& physics) {
   try {
     plant = sim::MakePlant(world, physics, scenario.file.string());
+  } catch (const UnsupportedByEngine& e) {
+    throw io::InputError({scenario.file.string(), 0}, "key 'physics.engine'",
+                         std::string(io::ChoiceName<Engine>(kEngineNames, physics.engine)), std::string("cannot run this scenario: ") + e.what(),
+                         "physics.engine: bullet");
   } catch (const std::invalid_argument& e) {
     throw RobotError(e);
   }

@@ -342,8 +342,25 @@ TEST(MujocoPlant, MeshCollisionIsRefusedNamingTheLink) {
   try {
     MakePlant(w, PhysicsOn(Engine::kMujoco));
     ADD_FAILURE() << "no error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const UnsupportedByEngine& e) {
     EXPECT_NE(std::string(e.what()).find("'tip'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MujocoScenarios, WhatMujocoCannotBuildIsBadInputNamingTheEngine) {
+  const std::filesystem::path file = std::filesystem::path(REFSHAPE_SOURCE_DIR) / "scenarios/human_contact.yaml";
+  const Scenario s = LoadScenario(file, {ParseOverride("physics.engine=mujoco"),
+                                         ParseOverride("obstacle.forearm.motion.angular_velocity=[0, 0, 0.5]"),
+                                         ParseOverride("obstacle.forearm.motion.duration=1")});
+  try {
+    Simulation sim(s);
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("human_contact.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("physics.engine"), std::string::npos) << m;
+    EXPECT_NE(m.find("rotate"), std::string::npos) << m;
+    EXPECT_NE(m.find("bullet"), std::string::npos) << m;
   }
 }
 

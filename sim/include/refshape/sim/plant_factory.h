@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -14,6 +15,13 @@
 #include "refshape/sim/world.h"
 
 namespace refshape::sim {
+
+// What an engine cannot build of a valid world (a mesh collision on MuJoCo, a rotating forearm):
+// the simulation reports it as bad input naming physics.engine.
+class UnsupportedByEngine : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 struct EngineKind {
   Engine engine;
