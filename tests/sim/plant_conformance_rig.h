@@ -28,6 +28,9 @@ bool EngineAvailable(const std::string& engine);
 Scenario LoadOnEngine(const std::filesystem::path& file, const std::string& engine,
                       std::vector<Override> extra = {});
 
+// Why `engine` is known to fail `check` today (the measured defect), or null.
+const char* KnownDefect(const std::string& engine, const std::string& check);
+
 struct EngineRig {
   RobotProfile profile;
   RobotDescription description;  // the profile's URDF, the hand frozen
