@@ -100,6 +100,19 @@ refshape_add_test(sim_registry_tests
   SOURCES sim/strategy_registry_test.cc
   LIBS refshape::sim)
 
+# The engine-neutral world, the plant factory, the obstacle kinds; the MuJoCo plant when built.
+refshape_add_test(sim_engine_tests
+  SOURCES sim/plant_test_util.cc sim/engine_test.cc
+  LIBS refshape::sim)
+if(REFSHAPE_MUJOCO_FOUND)
+  target_compile_definitions(sim_engine_tests PRIVATE REFSHAPE_HAVE_MUJOCO=1)
+endif()
+
+# The plant conformance suite, one instance per physics engine, and the cross-engine runs.
+refshape_add_test(sim_conformance_tests
+  SOURCES sim/plant_conformance_rig.cc sim/plant_conformance_test.cc sim/cross_engine_test.cc
+  LIBS refshape::sim)
+
 # The sweep engine, against a fake `refshape run` (tests/experiments/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.
 add_executable(sweep_fake_runner experiments/fake_runner.cc)

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "refshape/sim/obstacle_kind.h"
 #include "refshape/sim/simulation.h"
 
 namespace refshape::sim {
@@ -20,9 +21,8 @@ SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::pa
   if (!scenario.file.empty()) out.info.inputs.emplace_back("scenario", scenario.file);
   out.info.inputs.emplace_back("robot_profile", scenario.robot);
   out.info.inputs.emplace_back("urdf", sim.facts().urdf);
-  if (scenario.obstacle.type == ObstacleType::kForearm &&
-      scenario.obstacle.forearm.motion.profile == MotionProfile::kCsv)
-    out.info.inputs.emplace_back("obstacle_motion", scenario.obstacle.forearm.motion.file);
+  for (const std::filesystem::path& file : ObstacleKindOf(scenario.obstacle.type).inputs(scenario.obstacle))
+    out.info.inputs.emplace_back("obstacle_motion", file);
   out.resolved_scenario_yaml = ResolvedScenarioYaml(scenario);
   out.record = result.record;
   if (scenario.record.level == RecordLevel::kMetrics) {
