@@ -28,7 +28,7 @@ namespace {
 using testing::WriteFile;
 
 constexpr double kG = 9.81;
-constexpr double kTipMass = 0.05, kTipRadius = 0.01;
+constexpr double kTipMass = 0.05;  // [kg], the slider's 10 mm tip
 
 // A 1-dof vertical slider whose tip (a 10 mm sphere) just touches a box top at q = 0 (base at
 // z = 0.2, box top at z = 0.19).
