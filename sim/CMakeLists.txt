@@ -19,7 +19,6 @@ add_library(refshape_sim
   src/simulation.cc)
 add_library(refshape::sim ALIAS refshape_sim)
 target_include_directories(refshape_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_definitions(refshape_sim PRIVATE REFSHAPE_DATA_DIR="${PROJECT_SOURCE_DIR}")
 # Bullet, urdfdom, TinyXML, assimp and KDL are PRIVATE: no type of theirs appears in a public header
 # (io/mesh_file.h, refshape::mesh_io, only names assimp's aiScene, for the two mesh loaders).
 target_include_directories(refshape_sim PRIVATE ${REFSHAPE_TINYXML_INCLUDE_DIR})

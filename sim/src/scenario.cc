@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <dlfcn.h>
 
 #include "refshape/io/input_error.h"
 #include "refshape/io/limits.h"
@@ -11,34 +12,58 @@
 #include "refshape/io/yaml_archive.h"
 #include "refshape/sim/obstacle_motion.h"
 
-#ifndef REFSHAPE_DATA_DIR
-#define REFSHAPE_DATA_DIR ""
-#endif
-
 namespace refshape::sim {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The file this code was loaded from: the executable, or the shared object holding it (the Python
+// module), canonical; empty if unknown.
+fs::path FileOfThisCode() {
+  Dl_info info{};
+  std::error_code ec;
+  if (dladdr(reinterpret_cast<void*>(&FileOfThisCode), &info) != 0 && info.dli_fname && *info.dli_fname) {
+    fs::path p = fs::canonical(info.dli_fname, ec);
+    if (!ec) return p;
+  }
+  return {};
+}
+
+}  // namespace
+
 fs::path DataDir() {
-  // Found from the executable, so that a build tree or an installation that moved (or a copy of
-  // the tree on another host) finds its own data: the first of
-  //   $REFSHAPE_DATA_DIR (if set: it must hold robots/), <exe>/../share/refshape (installed),
-  //   the nearest folder above the executable that holds the shipped robot (a build tree inside
-  //   the source tree: build/release/bin/refshape -> the source tree),
-  // and only then the source folder the build was configured in.
+  // Found from the binary holding this code, so that a build tree or an installation that moved
+  // (or a copy of the tree on another host) finds its own data, and nothing a build baked in is
+  // read: the first of
+  //   $REFSHAPE_DATA_DIR (if set: it must hold robots/);
+  //   walking up from the executable's folder, then from the shared object's (the Python module,
+  //   <prefix>/lib/python3.X/dist-packages/refshape/), at most 6 levels: a folder's
+  //   share/refshape (installed: <prefix>/bin -> <prefix>/share/refshape), or the folder itself
+  //   when it holds the shipped robot (a build tree inside the source tree: build/release/bin/refshape
+  //   -> the source tree).
+  // None found: io::InputError saying so (a binary copied away from its data).
   static const fs::path dir = [] {
     const fs::path marker = fs::path("robots") / "lwr4plus_shadow_lite" / "profile.yaml";
     std::error_code ec;
     if (const char* env = std::getenv("REFSHAPE_DATA_DIR"); env && *env) return fs::path(env);
+    std::vector<fs::path> starts;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-      const fs::path share = exe.parent_path().parent_path() / "share" / "refshape";
-      if (fs::exists(share / marker, ec)) return share;
-      fs::path up = exe.parent_path();
-      for (int level = 0; level < 6 && up.has_relative_path(); ++level, up = up.parent_path())
+    if (!ec) starts.push_back(exe.parent_path());
+    if (const fs::path self = FileOfThisCode(); !self.empty() && self != exe) starts.push_back(self.parent_path());
+    for (const fs::path& start : starts) {
+      fs::path up = start;
+      for (int level = 0; level < 6 && up.has_relative_path(); ++level, up = up.parent_path()) {
+        if (fs::exists(up / "share" / "refshape" / marker, ec)) return up / "share" / "refshape";
         if (fs::exists(up / marker, ec)) return up;
+      }
     }
-    return fs::path(REFSHAPE_DATA_DIR);
+    return fs::path();
   }();
+  if (dir.empty())
+    throw io::InputError({"", 0},
+                         "refshape's data folder (robots/, scenarios/) was not found: no share/refshape and no source "
+                         "tree above the program or module; allowed: an installed tree (cmake --install), a build inside "
+                         "the source tree, or REFSHAPE_DATA_DIR set to the folder holding robots/");
   return dir;
 }
 

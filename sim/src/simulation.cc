@@ -50,6 +50,7 @@ struct Simulation::Impl {
   std::unique_ptr<shaper::ReferenceStrategy> reference;  // reference-level strategies
   std::optional<shaper::ContactDetector> detector;       // torque-level strategies (float, reflex)
   std::unique_ptr<TickStrategy> strategy;  // the tick loop's strategy stage, over one of the two above
+  std::string strategy_name;               // as the run folder records it (OverrideStrategy)
   std::vector<SensorModel> sensors;
   std::vector<int> sensor_links;
   int controlled_link = -1;
@@ -176,6 +177,12 @@ void Simulation::Impl::LoadRobot(const std::filesystem::path& profile_file) {
   facts.joint_names = names;
   facts.urdf = profile.urdf;
   facts.num_dofs = static_cast<int>(names.size());
+  for (const Link& link : description.links)
+    for (const std::vector<Geometry>* geometries : {&link.collisions, &link.visuals})
+      for (const Geometry& g : *geometries)
+        if (g.type == Geometry::Type::kMesh && !g.mesh_path.empty()) facts.mesh_files.emplace_back(g.mesh_path);
+  std::sort(facts.mesh_files.begin(), facts.mesh_files.end());
+  facts.mesh_files.erase(std::unique(facts.mesh_files.begin(), facts.mesh_files.end()), facts.mesh_files.end());
 
   controlled_link = description.LinkIndex(profile.controlled_link);
   if (controlled_link < 0)
@@ -475,7 +482,17 @@ void Simulation::Impl::BuildScene() {
 Simulation::Simulation(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   impl_->scenario = scenario;
   impl_->Setup();
+  impl_->strategy_name = std::string(StrategyTypeName(scenario.strategy.type));
 }
+
+void Simulation::OverrideStrategy(std::unique_ptr<TickStrategy> strategy, std::string name) {
+  if (!strategy) throw std::invalid_argument("Simulation::OverrideStrategy: no strategy");
+  impl_->strategy = std::move(strategy);
+  impl_->strategy_name = std::move(name);
+  impl_->scene.strategy = impl_->strategy_name;
+}
+
+const std::string& Simulation::strategy_name() const { return impl_->strategy_name; }
 
 Simulation::~Simulation() = default;
 
@@ -529,10 +546,15 @@ SimulationResult Simulation::Run() {
 SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
                              const run_folder::RunInfo& info_template) {
   Simulation sim(scenario);
+  return RunScenario(scenario, sim, out_dir, info_template);
+}
+
+SimulationResult RunScenario(const Scenario& scenario, Simulation& sim, const std::filesystem::path& out_dir,
+                             const run_folder::RunInfo& info_template) {
   SimulationResult result = sim.Run();
   run_folder::RunOutput out;
   out.info = info_template;
-  out.info.strategy = std::string(StrategyTypeName(scenario.strategy.type));
+  out.info.strategy = sim.strategy_name();
   out.info.status = result.status;
   out.info.wall_time = result.wall_time;
   out.info.simulated_time = result.simulated_time;
@@ -540,6 +562,10 @@ SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::pa
   if (!scenario.file.empty()) out.info.inputs.emplace_back("scenario", scenario.file);
   out.info.inputs.emplace_back("robot_profile", scenario.robot);
   out.info.inputs.emplace_back("urdf", sim.facts().urdf);
+  // Every mesh the URDF names (collision and visual), by its path from the URDF's folder.
+  for (const std::filesystem::path& mesh : sim.facts().mesh_files)
+    out.info.inputs.emplace_back("mesh:" + mesh.lexically_relative(sim.facts().urdf.parent_path()).generic_string(),
+                                 mesh);
   if (scenario.obstacle.type == ObstacleType::kForearm &&
       scenario.obstacle.forearm.motion.profile == MotionProfile::kCsv)
     out.info.inputs.emplace_back("obstacle_motion", scenario.obstacle.forearm.motion.file);

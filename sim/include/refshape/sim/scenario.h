@@ -126,10 +126,11 @@ struct IntegerKey {
 };
 std::optional<IntegerKey> FindIntegerKey(const std::string& key_path);
 
-// The data folder (robots/, scenarios/, scripts/), found from the executable: $REFSHAPE_DATA_DIR
-// if set, else share/refshape beside an installed bin/, else the nearest folder above the
-// executable holding robots/lwr4plus_shadow_lite/profile.yaml (a build tree in the source tree),
-// else the source folder of the build. Looked up once per process.
+// The data folder (robots/, scenarios/, scripts/), found from the binary holding this code:
+// $REFSHAPE_DATA_DIR if set, else walking up from the executable's folder, then the shared object's
+// (the Python module), the first share/refshape holding robots/lwr4plus_shadow_lite/profile.yaml
+// (installed) or folder holding it (a build tree in the source tree). Looked up once per process;
+// throws io::InputError when there is none (a binary copied away from its data).
 std::filesystem::path DataDir();
 // The robot profile when a scenario names none: robots/lwr4plus_shadow_lite/profile.yaml in DataDir().
 std::filesystem::path DefaultRobotProfile();

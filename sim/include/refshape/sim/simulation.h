@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "refshape/run_folder/writer.h"
 #include "refshape/run_folder/scene.h"
@@ -30,6 +31,14 @@ class Simulation {
   // Runs to the scenario's duration or until the simulation diverges.
   SimulationResult Run();
 
+  // Replaces the strategy stage Setup built from the scenario's `strategy` block (a strategy given
+  // in code, e.g. one written in Python: python/README.md). `name` is what the run folder records as
+  // the strategy (metrics.json, scene.yaml). The scenario's strategy block still sets the detection
+  // gate the metrics use (strategy.shaper.fth). Call before Run().
+  void OverrideStrategy(std::unique_ptr<TickStrategy> strategy, std::string name);
+  // The strategy's name as the run folder records it: the scenario's strategy.type, or the override's.
+  const std::string& strategy_name() const;
+
   // The scene (bodies, visuals, the body carrying the force arrow) for the run folder.
   const run_folder::Scene& scene() const;
 
@@ -40,6 +49,7 @@ class Simulation {
     double motion_duration = 0.0;
     std::vector<std::string> joint_names;
     std::filesystem::path urdf;  // the robot profile's URDF (the run folder's manifest digests it)
+    std::vector<std::filesystem::path> mesh_files;  // every mesh file it names, sorted (digested too)
   };
   const Facts& facts() const;
 
@@ -50,6 +60,9 @@ class Simulation {
 
 // Runs a scenario and writes its folder; returns the result (status tells divergence).
 SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
+                             const run_folder::RunInfo& info_template);
+// The same with a Simulation already set up from `scenario` (e.g. with its strategy overridden).
+SimulationResult RunScenario(const Scenario& scenario, Simulation& sim, const std::filesystem::path& out_dir,
                              const run_folder::RunInfo& info_template);
 
 }  // namespace refshape::sim
