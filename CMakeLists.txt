@@ -19,6 +19,13 @@ if(REFSHAPE_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "use the asan preset, or set CMAKE_CXX_COMPILER=clang++-14")
 endif()
 
+# The Python module (python/): not under sanitizers (an instrumented module cannot load into python3).
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  option(REFSHAPE_BUILD_PYTHON "Build the Python module (python/; needs pybind11 and the Python 3 headers)" OFF)
+else()
+  option(REFSHAPE_BUILD_PYTHON "Build the Python module (python/; needs pybind11 and the Python 3 headers)" ON)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RefshapeWarnings)
 include(RefshapeDependencies)
@@ -34,6 +41,9 @@ add_subdirectory(render)
 add_subdirectory(experiments)
 add_subdirectory(viewer)
 add_subdirectory(cli)
+if(REFSHAPE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(bench)
 
 if(REFSHAPE_BUILD_TESTS)

@@ -36,3 +36,7 @@ set_target_properties(refshape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 # Installed as <prefix>/bin/refshape; the GL module it loads for rendering goes to
 # <prefix>/lib/refshape/ (render/CMakeLists.txt).
 install(TARGETS refshape RUNTIME DESTINATION bin)
+# The data the installed tree reads (found from the executable or the Python module: sim/README.md).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/robots ${PROJECT_SOURCE_DIR}/scenarios DESTINATION share/refshape)
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/refshape_plot.py ${PROJECT_SOURCE_DIR}/scripts/plot_reproduce.py
+        DESTINATION share/refshape/scripts)

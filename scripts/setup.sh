@@ -26,6 +26,7 @@ PACKAGES=(
   chromium python3-pil          # the viewer's browser tests (headless chromium; screenshots read with PIL)
   libmujoco-dev                 # the peer benchmarks bench_peer_mujoco and bench_render_peer (bench/README.md); the build works without it (REFSHAPE_WITH_MUJOCO=AUTO)
   python3-yaml                  # scripts/calibrate_forearm.py reads the protocol's calibration rules
+  pybind11-dev python3-pybind11 python3-dev python3-pandas python3-pytest  # the Python module (python/) and its tests
 )
 
 SUDO=""

@@ -206,3 +206,15 @@ add_test(NAME viewer_browser
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/view_browser_test.py
           $<TARGET_FILE:refshape> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser)
 set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The Python module (python/): its pytest suite, and a tree installed to a temporary prefix, moved,
+# then run from there (the CLI and the Python example).
+if(REFSHAPE_BUILD_PYTHON)
+  add_test(NAME python_tests
+    COMMAND ${REFSHAPE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python" TIMEOUT 300)
+  add_test(NAME python_install_test
+    COMMAND bash ${PROJECT_SOURCE_DIR}/python/tests/install_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_COMMAND}
+            ${REFSHAPE_PYTHON_EXECUTABLE})
+  set_tests_properties(python_install_test PROPERTIES TIMEOUT 300)
+endif()
