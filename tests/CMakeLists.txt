@@ -212,7 +212,7 @@ set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 if(REFSHAPE_BUILD_PYTHON)
   add_test(NAME python_tests
     COMMAND ${REFSHAPE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
-  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python" TIMEOUT 300)
+  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
   add_test(NAME python_install_test
     COMMAND bash ${PROJECT_SOURCE_DIR}/python/tests/install_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_COMMAND}
             ${REFSHAPE_PYTHON_EXECUTABLE})
