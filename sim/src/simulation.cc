@@ -50,6 +50,7 @@ struct Simulation::Impl {
   std::optional<DifferentialIk> ik;
   std::optional<QuinticTrajectory> trajectory;
   std::unique_ptr<TickStrategy> strategy;  // the tick loop's strategy stage (the chosen kind's)
+  std::string strategy_name;               // as the run folder records it (OverrideStrategy)
   std::vector<SensorModel> sensors;
   std::vector<int> sensor_links;
   int controlled_link = -1;
@@ -177,6 +178,12 @@ void Simulation::Impl::LoadRobot(const std::filesystem::path& profile_file) {
   facts.joint_names = names;
   facts.urdf = profile.urdf;
   facts.num_dofs = static_cast<int>(names.size());
+  for (const Link& link : description.links)
+    for (const std::vector<Geometry>* geometries : {&link.collisions, &link.visuals})
+      for (const Geometry& g : *geometries)
+        if (g.type == Geometry::Type::kMesh && !g.mesh_path.empty()) facts.mesh_files.emplace_back(g.mesh_path);
+  std::sort(facts.mesh_files.begin(), facts.mesh_files.end());
+  facts.mesh_files.erase(std::unique(facts.mesh_files.begin(), facts.mesh_files.end()), facts.mesh_files.end());
 
   controlled_link = description.LinkIndex(profile.controlled_link);
   if (controlled_link < 0)
@@ -459,7 +466,17 @@ void Simulation::Impl::BuildScene() {
 Simulation::Simulation(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   impl_->scenario = scenario;
   impl_->Setup();
+  impl_->strategy_name = std::string(scenario.strategy.name());
 }
+
+void Simulation::OverrideStrategy(std::unique_ptr<TickStrategy> strategy, std::string name) {
+  if (!strategy) throw std::invalid_argument("Simulation::OverrideStrategy: no strategy");
+  impl_->strategy = std::move(strategy);
+  impl_->strategy_name = std::move(name);
+  impl_->scene.strategy = impl_->strategy_name;
+}
+
+const std::string& Simulation::strategy_name() const { return impl_->strategy_name; }
 
 Simulation::~Simulation() = default;
 

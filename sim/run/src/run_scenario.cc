@@ -10,10 +10,15 @@ namespace refshape::sim {
 SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
                              const run_folder::RunInfo& info_template) {
   Simulation sim(scenario);
+  return RunScenario(scenario, sim, out_dir, info_template);
+}
+
+SimulationResult RunScenario(const Scenario& scenario, Simulation& sim, const std::filesystem::path& out_dir,
+                             const run_folder::RunInfo& info_template) {
   SimulationResult result = sim.Run();
   run_folder::RunOutput out;
   out.info = info_template;
-  out.info.strategy = std::string(scenario.strategy.name());
+  out.info.strategy = sim.strategy_name();
   out.info.status = result.status;
   out.info.wall_time = result.wall_time;
   out.info.simulated_time = result.simulated_time;
@@ -21,6 +26,10 @@ SimulationResult RunScenario(const Scenario& scenario, const std::filesystem::pa
   if (!scenario.file.empty()) out.info.inputs.emplace_back("scenario", scenario.file);
   out.info.inputs.emplace_back("robot_profile", scenario.robot);
   out.info.inputs.emplace_back("urdf", sim.facts().urdf);
+  // Every mesh the URDF names (collision and visual), by its path from the URDF's folder.
+  for (const std::filesystem::path& mesh : sim.facts().mesh_files)
+    out.info.inputs.emplace_back("mesh:" + mesh.lexically_relative(sim.facts().urdf.parent_path()).generic_string(),
+                                 mesh);
   for (const std::filesystem::path& file : ObstacleKindOf(scenario.obstacle.type).inputs(scenario.obstacle))
     out.info.inputs.emplace_back("obstacle_motion", file);
   out.resolved_scenario_yaml = ResolvedScenarioYaml(scenario);

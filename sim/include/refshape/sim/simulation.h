@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "refshape/run_folder/scene.h"
 #include "refshape/sim/scenario.h"
@@ -32,6 +33,14 @@ class Simulation {
   // Runs to the scenario's duration or until the simulation diverges.
   SimulationResult Run();
 
+  // Replaces the strategy stage Setup built from the scenario's `strategy` block (a strategy given
+  // in code, e.g. one written in Python: python/README.md). `name` is what the run folder records as
+  // the strategy (metrics.json, scene.yaml). The scenario's strategy block still sets the detection
+  // gate the metrics use (strategy.shaper.fth). Call before Run().
+  void OverrideStrategy(std::unique_ptr<TickStrategy> strategy, std::string name);
+  // The strategy's name as the run folder records it: the scenario's strategy.type, or the override's.
+  const std::string& strategy_name() const;
+
   // The scene (bodies, visuals, the body carrying the force arrow) for the run folder.
   const run_folder::Scene& scene() const;
 
@@ -46,6 +55,7 @@ class Simulation {
     double motion_duration = 0.0;
     std::vector<std::string> joint_names;
     std::filesystem::path urdf;  // the robot profile's URDF (the run folder's manifest digests it)
+    std::vector<std::filesystem::path> mesh_files;  // every mesh file it names, sorted (digested too)
   };
   const Facts& facts() const;
 

@@ -76,6 +76,14 @@ struct StrategyConfig {
     const ErasedConfig* held = i < params.size() && params[i] ? &*params[i] : nullptr;
     return kind().make(setup, held);
   }
+  // The chosen kind's law alone (its make_law), gated at the shaper block's fth; null for a kind that
+  // is not reference-level (throws std::invalid_argument for bad parameters, as MakeStage).
+  std::unique_ptr<shaper::ReferenceStrategy> MakeLaw() const {
+    if (!kind().make_law) return nullptr;
+    const std::size_t i = static_cast<std::size_t>(type);
+    const ErasedConfig* held = i < params.size() && params[i] ? &*params[i] : nullptr;
+    return kind().make_law(shaper().fth, held);
+  }
   // Empty, or the chosen kind's complaint about the control period dt [s].
   std::string CheckControlPeriod(double dt) const {
     const StrategyKind& k = kind();

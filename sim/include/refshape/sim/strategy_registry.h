@@ -50,6 +50,9 @@ struct StrategyKind {
   // The tick loop's stage for these parameters (a copy of `params`, or null when it has none).
   // Throws std::invalid_argument naming the field ("impedance.m[0] = 0 is out of range: ...").
   std::function<std::unique_ptr<TickStrategy>(const StrategySetup& setup, const ErasedConfig* params)> make;
+  // Reference-level kinds only (else empty): the law itself, sd from (t, sn, F) with the detection
+  // threshold fth [N], to be stepped outside the tick loop (the Python module's Law). Throws as `make`.
+  std::function<std::unique_ptr<shaper::ReferenceStrategy>(double fth, const ErasedConfig* params)> make_law;
   // Optional: empty when the parameters suit the control period dt [s], else a sentence (the
   // scenario reader reports it at strategy.<name>).
   std::function<std::string(const ErasedConfig& params, double dt)> check_control_period;
@@ -127,6 +130,9 @@ StrategyKind ReferenceLevelKind() {
   k.make = [](const StrategySetup& setup, const ErasedConfig* params) -> std::unique_ptr<TickStrategy> {
     return std::make_unique<strategy_kind_detail::OwningReferenceLevelStrategy>(
         shaper::MakeReferenceStrategy<Kind>(setup.fth, strategy_kind_detail::ParamsOrDefault<Params>(params)));
+  };
+  k.make_law = [](double fth, const ErasedConfig* params) -> std::unique_ptr<shaper::ReferenceStrategy> {
+    return shaper::MakeReferenceStrategy<Kind>(fth, strategy_kind_detail::ParamsOrDefault<Params>(params));
   };
   strategy_kind_detail::AddControlPeriodCheck<Kind>(&k);
   return k;
