@@ -103,7 +103,7 @@ refshape_add_test(sim_registry_tests
 # The engine-neutral world, the plant factory, the obstacle kinds; the MuJoCo plant when built.
 refshape_add_test(sim_engine_tests
   SOURCES sim/plant_test_util.cc sim/engine_test.cc
-  LIBS refshape::sim)
+  LIBS refshape::sim refshape::sim_run)
 if(REFSHAPE_MUJOCO_FOUND)
   target_compile_definitions(sim_engine_tests PRIVATE REFSHAPE_HAVE_MUJOCO=1)
 endif()

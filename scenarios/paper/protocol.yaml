@@ -7,7 +7,7 @@
 # ---- Stages: the sweeps, in run order (files beside this one) --------------------------------------
 # Run count of the default scope (docs/protocol.md "Budget"): calibration 81; fig4_k 6 k x 2 speeds x 3
 # seeds = 36, its band 3 unknowns x 2 ends x 4 k x 2 speeds = 48; fig5_ko the same 36 + 48; fig6_human
-# 2 x 3 = 6, its band 4 x 2 x 2 = 16; strategies 48; pareto 49: 368 runs.
+# 2 x 3 = 6, its band 4 x 2 x 2 = 16; the engine (one other value) 8 + 8 + 2; strategies 48; pareto 49: 386 runs.
 stages:
   - name: fig4_k
     sweep: fig4_k.yaml
@@ -83,6 +83,12 @@ unknowns:
     high: 8.93
     stages: [fig6_human]
     source: "docs/models.md (human forearm proxy, M): the QLV time constant of in-vivo indentation of lower-limb soft tissue, 0.05-8.93 s over subjects, sites and postures (Zheng & Mak, J. Biomech. Eng. 121 (1999) 330); the nominal is the range's geometric middle; not calibrated (the two targets cannot fix it)"
+  - name: engine
+    key: physics.engine
+    nominal: bullet
+    values: [bullet, mujoco]
+    stages: [fig4_k, fig5_ko, fig6_human]
+    source: "docs/simulator.md (Two engines, Conformance): the physics engine is the model's unknown, not the robot's; the same world, contact stiffness and damping in SI and tissue law on MuJoCo's plant, so a claim that holds on Bullet alone is a property of one engine's contact solver, not of the law"
   - name: finger_stiffness
     key: hand.finger_stiffness
     with: {hand.fingers: compliant, physics.bullet.substeps: 3}

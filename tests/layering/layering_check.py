@@ -76,6 +76,7 @@ LINK_ITEMS = {
     "OpenGL::EGL": "EGL",
     "OpenGL::OpenGL": "OpenGL",
     "CLI11::CLI11": "CLI11",
+    "${REFSHAPE_MUJOCO_LIBRARY}": "MuJoCo",
     "refshape::warnings": None,
     "${CMAKE_DL_LIBS}": None,
     "Threads::Threads": None,

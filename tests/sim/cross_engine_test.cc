@@ -24,7 +24,7 @@ namespace refshape::sim {
 namespace {
 namespace fs = std::filesystem;
 
-const fs::path kScenarios = fs::path(REFSHAPE_SOURCE_DIR) / "scenarios";
+const fs::path kCrossEngineScenarios = fs::path(REFSHAPE_SOURCE_DIR) / "scenarios";
 
 struct Reading {
   const char* name;
@@ -67,8 +67,8 @@ class CrossEngine : public ::testing::TestWithParam<std::string> {
                double lateral_tolerance) {
     if (!conformance::EngineAvailable(GetParam()))
       GTEST_SKIP() << "physics.engine: " << GetParam() << " has no plant in this build yet";
-    const Scenario reference_s = conformance::LoadOnEngine(kScenarios / file, "bullet", {ParseOverride("record.pose_rate=0")});
-    const Scenario other_s = conformance::LoadOnEngine(kScenarios / file, GetParam(), {ParseOverride("record.pose_rate=0")});
+    const Scenario reference_s = conformance::LoadOnEngine(kCrossEngineScenarios / file, "bullet", {ParseOverride("record.pose_rate=0")});
+    const Scenario other_s = conformance::LoadOnEngine(kCrossEngineScenarios / file, GetParam(), {ParseOverride("record.pose_rate=0")});
     const SimulationResult reference = Simulation(reference_s).Run(), other = Simulation(other_s).Run();
     ASSERT_TRUE(reference.ok()) << reference.status;
     ASSERT_TRUE(other.ok()) << other.status;

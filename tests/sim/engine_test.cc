@@ -15,6 +15,7 @@
 #include "refshape/sim/plant_factory.h"
 #include "refshape/sim/robot_model.h"
 #include "refshape/sim/scenario.h"
+#include "refshape/sim/run_scenario.h"
 #include "refshape/sim/simulation.h"
 #include "refshape/sim/urdf_loader.h"
 #include "sim/plant_test_util.h"
