@@ -114,6 +114,7 @@ struct MujocoPlant::Impl {
   std::vector<MjAccumulator> acc;
   Eigen::VectorXd q, qd, tau;
   double time = 0.0;
+  MujocoPlant::SolverStats solver;
 
   ~Impl() {
     if (d) mj_deleteData(d);
@@ -567,6 +568,7 @@ void MujocoPlant::SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) 
   if (p.dirty) p.Compile();
   p.dirty = false;
   mj_resetData(p.m, p.d);
+  p.solver = {};
   p.d->time = p.time;
   for (std::size_t k = 0; k < p.dof_joints.size(); ++k) {
     p.d->qpos[p.qpos_adr[k]] = q[static_cast<Eigen::Index>(k)];
@@ -672,6 +674,12 @@ void MujocoPlant::Step() {
     p.ApplyFrictionRows(h);
     p.ApplyTissue(p.d->time + h, h);
     mj_step2(p.m, p.d);
+    ++p.solver.steps;
+    p.solver.iterations += p.d->solver_iter;
+    if (p.d->ncon > 0) {
+      ++p.solver.contact_steps;
+      p.solver.contact_iterations += p.d->solver_iter;
+    }
     p.Accumulate(h, s == n - 1);
   }
   p.time += p.physics.dt;
@@ -693,6 +701,7 @@ bool MujocoPlant::StateFinite() const {
 }
 
 double MujocoPlant::time() const { return impl_->time; }
+const MujocoPlant::SolverStats& MujocoPlant::solver_stats() const { return impl_->solver; }
 const std::string& MujocoPlant::model_xml() const { return impl_->xml; }
 int MujocoPlant::num_bodies() const { return impl_->m ? impl_->m->nbody : 0; }
 

@@ -317,6 +317,34 @@ TEST(MujocoPlant, PressedDomeReadsTheForceAndDepthIsFOverK) {
             << ")\n";
 }
 
+TEST(MujocoPlant, SolverStatsCountTheNewtonIterationsOfTheContactSteps) {
+  const World w = SliderWorld(Engine::kMujoco);
+  std::unique_ptr<EnginePlant> made = MakePlant(w, PhysicsOn(Engine::kMujoco));
+  MujocoPlant& plant = dynamic_cast<MujocoPlant&>(*made);
+  plant.SetState(Eigen::VectorXd::Constant(1, 0.002), Eigen::VectorXd::Zero(1));  // 2 mm above the wood
+  long free_iterations = 0;
+  for (int s = 0; s < 600; ++s) {
+    const MujocoPlant::SolverStats before = plant.solver_stats();
+    ASSERT_TRUE(plant.SetJointTorques(Eigen::VectorXd::Constant(1, s < 100 ? 0.0 : -5.0)));
+    plant.Step();
+    const MujocoPlant::SolverStats& now = plant.solver_stats();
+    ASSERT_EQ(now.steps, before.steps + 1);
+    if (now.contact_steps == before.contact_steps) free_iterations += now.iterations - before.iterations;
+  }
+  const MujocoPlant::SolverStats st = plant.solver_stats();
+  EXPECT_EQ(st.steps, 600);
+  EXPECT_GT(st.contact_steps, 300);  // falls 2 mm in ~20 ms, pressed from tick 100 on
+  EXPECT_LT(st.contact_steps, 600);  // not while falling
+  // Newton iterates with a contact row, but a warm start that already meets the tolerance (at rest)
+  // may take none.
+  EXPECT_GT(st.contact_iterations, 0.9 * static_cast<double>(st.contact_steps));
+  EXPECT_EQ(free_iterations, 0);  // nothing to solve without a contact
+  EXPECT_EQ(st.iterations, st.contact_iterations);
+  plant.SetState(Eigen::VectorXd::Constant(1, 0.002), Eigen::VectorXd::Zero(1));
+  EXPECT_EQ(plant.solver_stats().steps, 0);
+  EXPECT_EQ(plant.solver_stats().iterations, 0);
+}
+
 TEST(MujocoPlant, SameWorldSameTorquesBitIdentical) {
   const World w = SliderWorld(Engine::kMujoco);
   std::unique_ptr<EnginePlant> a = MakePlant(w, PhysicsOn(Engine::kMujoco));

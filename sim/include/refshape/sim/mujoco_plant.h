@@ -78,6 +78,14 @@ class MujocoPlant final : public EnginePlant {
   bool StateFinite() const override;
 
   double time() const;
+  // MuJoCo's constraint-solver work since SetState, per MuJoCo step (substep): how many steps, how
+  // many had a contact (mjData.ncon > 0), and the solver iterations (mjData.solver_iter) summed over
+  // all steps and over the contact steps. Counted after each mj_step2; no allocation.
+  struct SolverStats {
+    long steps = 0, contact_steps = 0;
+    long iterations = 0, contact_iterations = 0;
+  };
+  const SolverStats& solver_stats() const;
   // The MJCF text of the compiled model (after SetState).
   const std::string& model_xml() const;
   // The compiled model's mass [kg] and inertia about the COM in the link frame [kg m^2] of a
