@@ -193,6 +193,12 @@ if(TARGET bench_render_peer)
   add_test(NAME render_peer_egl_gpu COMMAND bench_render_peer --egl-check)
   set_tests_properties(render_peer_egl_gpu PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+# The peer benchmark's pressing case once on both plants: it fails unless the untimed MuJoCo replay
+# of the recorded torques reproduces the run's q bit for bit (bench/README.md "Peer: MuJoCo").
+if(TARGET bench_peer_mujoco)
+  add_test(NAME bench_peer_mujoco_replay COMMAND bench_peer_mujoco --reps 1 --case pressing)
+  set_tests_properties(bench_peer_mujoco_replay PROPERTIES TIMEOUT 120)
+endif()
 
 # The shipped robot files: tree, inertias, meshes closed and outward, profiles against their URDFs.
 add_test(NAME robots_check
