@@ -37,12 +37,8 @@ if(NOT REFSHAPE_WITH_MUJOCO STREQUAL "OFF")
   endif()
   if(REFSHAPE_MUJOCO_VERSION AND REFSHAPE_MUJOCO_VERSION GREATER_EQUAL 220)
     add_executable(bench_peer_mujoco peer_mujoco_bench.cc)
-    target_compile_definitions(bench_peer_mujoco PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                               REFSHAPE_BULLET_VERSION="${BULLET_VERSION}")
-    target_include_directories(bench_peer_mujoco SYSTEM PRIVATE ${REFSHAPE_MUJOCO_INCLUDE_DIR}
-                               ${REFSHAPE_TINYXML_INCLUDE_DIR})
-    target_link_libraries(bench_peer_mujoco PRIVATE refshape::sim ${REFSHAPE_MUJOCO_LIBRARY}
-                          ${REFSHAPE_TINYXML_LIBRARY} refshape::warnings)
+    target_compile_definitions(bench_peer_mujoco PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(bench_peer_mujoco PRIVATE refshape::sim ${REFSHAPE_MUJOCO_LIBRARY} refshape::warnings)
     set_target_properties(bench_peer_mujoco PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
     message(STATUS "bench_peer_mujoco: against MuJoCo (mjVERSION_HEADER ${REFSHAPE_MUJOCO_VERSION}, ${REFSHAPE_MUJOCO_LIBRARY})")
     # The renderer against MuJoCo's own (mjr_render) on the same recorded run (bench/README.md "Peer:

@@ -19,7 +19,8 @@
 // recorded torques: its q must equal the recorded q bit for bit (the plant is deterministic), and it
 // gives MuJoCo's solver iterations per contact step (MujocoPlant::solver_stats). `--no-replay` skips
 // it (for callgrind: then each engine's process calls its Step once per tick of one run).
-// Instructions: callgrind with --toggle-collect on each plant's Step (bench/README.md gives the commands).
+// Instructions: callgrind, one process per case and engine with --no-replay, the inclusive counts of
+// each plant's Step, of the tick loop and of the process (bench/README.md gives the commands).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
