@@ -18,41 +18,24 @@ target_compile_definitions(bench_tick PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOU
 target_link_libraries(bench_tick PRIVATE refshape::sim refshape::warnings)
 set_target_properties(bench_tick PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-# The peer benchmark against MuJoCo (bench/README.md "Peer: MuJoCo"). Optional: built only when
-# Debian's libmujoco-dev is installed (REFSHAPE_WITH_MUJOCO=AUTO, the default); ON requires it, OFF
-# never looks. Found by header and library rather than its mujocoConfig.cmake, which demands OpenGL
-# (for MuJoCo's renderer) that the benchmark does not use.
-set(REFSHAPE_WITH_MUJOCO AUTO CACHE STRING "Build bench_peer_mujoco against libmujoco-dev: AUTO, ON or OFF")
-set_property(CACHE REFSHAPE_WITH_MUJOCO PROPERTY STRINGS AUTO ON OFF)
-if(NOT REFSHAPE_WITH_MUJOCO MATCHES "^(AUTO|ON|OFF)$")
-  message(FATAL_ERROR "REFSHAPE_WITH_MUJOCO must be AUTO, ON or OFF, not '${REFSHAPE_WITH_MUJOCO}'")
-endif()
-if(NOT REFSHAPE_WITH_MUJOCO STREQUAL "OFF")
-  find_path(REFSHAPE_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
-  find_library(REFSHAPE_MUJOCO_LIBRARY mujoco)
-  if(REFSHAPE_MUJOCO_INCLUDE_DIR AND REFSHAPE_MUJOCO_LIBRARY)
-    file(STRINGS ${REFSHAPE_MUJOCO_INCLUDE_DIR}/mujoco/mujoco.h REFSHAPE_MUJOCO_VERSION_LINE
-         REGEX "^#define mjVERSION_HEADER [0-9]+")
-    string(REGEX REPLACE ".* ([0-9]+)$" "\\1" REFSHAPE_MUJOCO_VERSION "${REFSHAPE_MUJOCO_VERSION_LINE}")
-  endif()
-  if(REFSHAPE_MUJOCO_VERSION AND REFSHAPE_MUJOCO_VERSION GREATER_EQUAL 220)
-    add_executable(bench_peer_mujoco peer_mujoco_bench.cc)
-    target_compile_definitions(bench_peer_mujoco PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_link_libraries(bench_peer_mujoco PRIVATE refshape::sim ${REFSHAPE_MUJOCO_LIBRARY} refshape::warnings)
-    set_target_properties(bench_peer_mujoco PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-    message(STATUS "bench_peer_mujoco: against MuJoCo (mjVERSION_HEADER ${REFSHAPE_MUJOCO_VERSION}, ${REFSHAPE_MUJOCO_LIBRARY})")
-    # The renderer against MuJoCo's own (mjr_render) on the same recorded run (bench/README.md "Peer:
-    # MuJoCo's renderer"). MuJoCo's GL library (OSMesa or EGL) is opened at run time in the child
-    # that draws, so the program links no GL itself.
-    add_executable(bench_render_peer render_peer_mujoco_bench.cc)
-    target_compile_definitions(bench_render_peer PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_include_directories(bench_render_peer SYSTEM PRIVATE ${REFSHAPE_MUJOCO_INCLUDE_DIR})
-    target_link_libraries(bench_render_peer PRIVATE refshape::render ${REFSHAPE_MUJOCO_LIBRARY} ${CMAKE_DL_LIBS}
-                          refshape::warnings)
-    set_target_properties(bench_render_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-  elseif(REFSHAPE_WITH_MUJOCO STREQUAL "ON")
-    message(FATAL_ERROR "REFSHAPE_WITH_MUJOCO=ON but MuJoCo >= 2.2 was not found (apt-get install libmujoco-dev)")
-  else()
-    message(STATUS "bench_peer_mujoco: not built (no libmujoco-dev >= 2.2; optional)")
-  endif()
+# The peer benchmarks against MuJoCo (bench/README.md "Peer: MuJoCo"): built when the MuJoCo engine
+# is (cmake/RefshapeMujoco.cmake, REFSHAPE_WITH_MUJOCO=AUTO|ON|OFF, found once for sim and here).
+include(${PROJECT_SOURCE_DIR}/cmake/RefshapeMujoco.cmake)
+if(REFSHAPE_MUJOCO_FOUND)
+  add_executable(bench_peer_mujoco peer_mujoco_bench.cc)
+  target_compile_definitions(bench_peer_mujoco PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_peer_mujoco PRIVATE refshape::sim ${REFSHAPE_MUJOCO_LIBRARY} refshape::warnings)
+  set_target_properties(bench_peer_mujoco PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  message(STATUS "bench_peer_mujoco: against MuJoCo (mjVERSION_HEADER ${REFSHAPE_MUJOCO_VERSION}, ${REFSHAPE_MUJOCO_LIBRARY})")
+  # The renderer against MuJoCo's own (mjr_render) on the same recorded run (bench/README.md "Peer:
+  # MuJoCo's renderer"). MuJoCo's GL library (OSMesa or EGL) is opened at run time in the child
+  # that draws, so the program links no GL itself.
+  add_executable(bench_render_peer render_peer_mujoco_bench.cc)
+  target_compile_definitions(bench_render_peer PRIVATE REFSHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(bench_render_peer SYSTEM PRIVATE ${REFSHAPE_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(bench_render_peer PRIVATE refshape::render ${REFSHAPE_MUJOCO_LIBRARY} ${CMAKE_DL_LIBS}
+                        refshape::warnings)
+  set_target_properties(bench_render_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+else()
+  message(STATUS "bench_peer_mujoco: not built (no libmujoco-dev >= 2.2; optional)")
 endif()
