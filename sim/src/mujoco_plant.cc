@@ -61,6 +61,24 @@ Eigen::Matrix3d MjToRot(const mjtNum* xmat) {
   return R;
 }
 
+// MuJoCo's default handlers append to MUJOCO_LOG.TXT in the working folder (the user's) and, for an
+// error, exit the process. Ours: a warning is one line on stderr; an error is one line on stderr and
+// then a std::runtime_error (MuJoCo requires the handler not to return). Installed once, by the
+// first MujocoPlant, for the process.
+void MjWarningToStderr(const char* msg) { std::fprintf(stderr, "refshape: MuJoCo warning: %s\n", msg); }
+[[noreturn]] void MjErrorToException(const char* msg) {
+  std::fprintf(stderr, "refshape: MuJoCo error: %s\n", msg);
+  throw std::runtime_error(std::string("MuJoCo error: ") + msg);
+}
+void InstallMjHandlers() {
+  static const bool installed = [] {
+    mju_user_warning = MjWarningToStderr;
+    mju_user_error = MjErrorToException;
+    return true;
+  }();
+  (void)installed;
+}
+
 // What one reading slot accumulates over a Step.
 struct MjAccumulator {
   Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
@@ -510,6 +528,7 @@ struct MujocoPlant::Impl {
 };
 
 MujocoPlant::MujocoPlant(const World& world, const PhysicsConfig& physics) : impl_(std::make_unique<Impl>()) {
+  InstallMjHandlers();
   io::ValidateConfigOrThrow(physics, "PhysicsConfig");
   impl_->world = world;
   impl_->physics = physics;
@@ -678,6 +697,10 @@ void MujocoPlant::Step() {
   p.d->time = p.time;  // no drift from summing h
   for (std::size_t l = 0; l < p.readings.size(); ++l) Impl::Finish(&p.acc[l], p.physics.dt, &p.readings[l]);
   for (Impl::Obstacle& o : p.obstacles) Impl::Finish(&o.acc, p.physics.dt, &o.reading);
+  // mj_step2 integrates qpos but leaves the kinematics (xpos, xmat) at the substep's start: without
+  // this the poses read after a Step (the controlled point, the obstacle) lag q() by one substep,
+  // which the controller then sees as a tracking error of v h (0.3 mm at 0.3 m/s and 1 ms).
+  mj_kinematics(p.m, p.d);
   p.ReadState();
 }
 
@@ -695,6 +718,34 @@ bool MujocoPlant::StateFinite() const {
 double MujocoPlant::time() const { return impl_->time; }
 const std::string& MujocoPlant::model_xml() const { return impl_->xml; }
 int MujocoPlant::num_bodies() const { return impl_->m ? impl_->m->nbody : 0; }
+
+void MujocoPlant::JointSpaceDynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd* M,
+                                     Eigen::VectorXd* bias) const {
+  const Impl& p = *impl_;
+  if (!p.m) throw std::logic_error("MujocoPlant::JointSpaceDynamics: call SetState first");
+  if (q.size() != num_dofs() || qd.size() != num_dofs())
+    throw std::invalid_argument("MujocoPlant::JointSpaceDynamics: q and qd must have " + std::to_string(num_dofs()) +
+                                " entries");
+  mjData* d = mj_makeData(p.m);
+  mj_copyData(d, p.m, p.d);
+  for (std::size_t k = 0; k < p.dof_joints.size(); ++k) {
+    d->qpos[p.qpos_adr[k]] = q[static_cast<Eigen::Index>(k)];
+    d->qvel[p.dof_adr[k]] = qd[static_cast<Eigen::Index>(k)];
+  }
+  mj_forward(p.m, d);
+  std::vector<mjtNum> full(static_cast<std::size_t>(p.m->nv * p.m->nv));
+  mj_fullM(p.m, full.data(), d->qM);
+  const Eigen::Index n = num_dofs();
+  M->resize(n, n);
+  bias->resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    (*bias)[i] = d->qfrc_bias[p.dof_adr[static_cast<std::size_t>(i)]];
+    for (Eigen::Index j = 0; j < n; ++j)
+      (*M)(i, j) = full[static_cast<std::size_t>(p.dof_adr[static_cast<std::size_t>(i)] * p.m->nv +
+                                                 p.dof_adr[static_cast<std::size_t>(j)])];
+  }
+  mj_deleteData(d);
+}
 
 double MujocoPlant::LinkMass(int link_index) const {
   const Impl& p = *impl_;

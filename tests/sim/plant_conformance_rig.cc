@@ -26,10 +26,8 @@ const char* KnownDefect(const std::string& engine, const std::string& check) {
   if (engine != "mujoco") return nullptr;
   if (check == "impact")
     return "known defect: the free-arm impact peaks at 32.22 N, -3.2 % of the analytic 33.29 N at 1 ms "
-           "(-0.53 % at 0.1 ms): 0.2 % outside the 3 % bound";
-  if (check == "tracking")
-    return "known defect: computed_torque tracks to 0.166 mm RMS at 0.3 m/s (Bullet 0.23 um, bound 2 um): "
-           "the MuJoCo plant's dynamics differ from the controller's model";
+           "(-0.53 % at 0.1 ms): 0.2 % outside the 3 % bound; MuJoCo's discrete contact law at 1 ms is not "
+           "yet derived (an explicit spring-damper under semi-implicit Euler loses only 0.02 %)";
   if (check == "finger_servos")
     return "known defect: the finger servos at 0.25 ms diverge (MuJoCo: NaN in qacc at dof 2 after 0.3 ms)";
   return nullptr;

@@ -303,6 +303,31 @@ TEST_P(PlantConformance, StaticPressIsStiffnessTimesDepth) {
   EXPECT_GT(k.contact_normal.y(), 0.999);
 }
 
+// What the plant reports after a Step is of one state: the links' poses are the forward kinematics of
+// q() (a pose one substep behind q reads as a tracking error of v h to the controller), the arm
+// falling freely under gravity from rest at a moving speed.
+TEST_P(PlantConformance, LinkPosesAfterAStepAreTheKinematicsOfTheReportedState) {
+  REFSHAPE_SKIP_IF_ABSENT();
+  const Scenario s = Load("wood_contact.yaml", {ParseOverride("obstacle.type=none")});
+  const Eigen::VectorXd q0 = WoodFirstContactPosture();
+  const Eigen::VectorXd qd0 = Eigen::VectorXd::Constant(q0.size(), 0.5);  // [rad/s]
+  EngineRig rig = conformance::MakeRig(engine(), s, q0, qd0);
+  double worst = 0.0, moved = 0.0;
+  const Eigen::Vector3d p_start = rig.plant->LinkPose(rig.sensor_link).translation();
+  for (int i = 0; i < 20; ++i) {
+    rig.plant->SetJointTorques(Eigen::VectorXd::Zero(q0.size()));
+    rig.plant->Step();
+    const Eigen::Isometry3d X = rig.plant->LinkPose(rig.sensor_link);
+    const Eigen::Isometry3d X_model = rig.model->LinkPose(rig.plant->q(), rig.model_sensor_link);
+    worst = std::max(worst, (X.translation() - X_model.translation()).norm());
+    moved = (X.translation() - p_start).norm();
+  }
+  std::printf("[%s] sensor pose after a Step against FK(q()): %.3g m (moved %.3g m in 20 steps)\n", engine().c_str(),
+              worst, moved);
+  ASSERT_GT(moved, 5e-3);  // a pose one Step behind would be ~0.4 mm off
+  EXPECT_LT(worst, 1e-9);
+}
+
 // Both embedded controllers on the engine, no contact, the 0.3 m/s quintic: computed_torque (its
 // exact model) follows to micrometres; pd_gravity (no feedforward) lags by about a millimetre.
 TEST_P(PlantConformance, BothControllersTrackTheNominal) {

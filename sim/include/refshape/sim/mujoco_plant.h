@@ -36,11 +36,16 @@
 // and penetration of the last substep. A lumped world (World::lump_rigid_links) reports a non-contact
 // link's contact as its whole rigid group's, as Bullet's plant does.
 //
+// MuJoCo's messages: a MuJoCo warning (e.g. a diverged state, mjWARN_BADQACC) is one line on stderr,
+// "refshape: MuJoCo warning: ...", and a MuJoCo error one line on stderr and a std::runtime_error;
+// MuJoCo never writes its log file (MUJOCO_LOG.TXT) into the working folder.
+//
 // Phases: setup (constructor, Add*, SetLinkContactMaterial, SetState: the model is compiled at
 // SetState) may throw; the tick calls do not throw and do not allocate (MuJoCo's mjData is allocated
 // once). Deterministic: the same world and torques give bit-identical trajectories.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 
@@ -86,6 +91,11 @@ class MujocoPlant final : public EnginePlant {
   Eigen::Matrix3d LinkInertia(int link_index) const;
   Eigen::Vector3d LinkCom(int link_index) const;  // COM in the link frame [m]
   int num_bodies() const;  // MuJoCo bodies, the world body included
+  // MuJoCo's joint-space dynamics at (q, qd) in the plant's q entries (a scratch state; the
+  // simulation's is untouched): the mass matrix (mj_fullM after mj_forward, armature included) and
+  // the bias qfrc_bias = C(q, qd) qd + G(q), for the checks against the controller's model.
+  void JointSpaceDynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd* M,
+                          Eigen::VectorXd* bias) const;
 
  private:
   struct Impl;
