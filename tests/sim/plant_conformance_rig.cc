@@ -29,7 +29,9 @@ const char* KnownDefect(const std::string& engine, const std::string& check) {
            "(-0.53 % at 0.1 ms): 0.2 % outside the 3 % bound; MuJoCo's discrete contact law at 1 ms is not "
            "yet derived (an explicit spring-damper under semi-implicit Euler loses only 0.02 %)";
   if (check == "finger_servos")
-    return "known defect: the finger servos at 0.25 ms diverge (MuJoCo: NaN in qacc at dof 2 after 0.3 ms)";
+    return "known defect: NaN in qacc at ffj2 at the second 0.25 ms substep; the cause measured is not the "
+           "servo but the frictionless plate's contact with ff_distal's cylinder (0.85 mm deep at the start, "
+           "the default rigid link material: MuJoCo's K = 2.8e16 on an explicit reference) beside the dome's";
   return nullptr;
 }
 
