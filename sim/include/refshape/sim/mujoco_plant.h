@@ -34,7 +34,9 @@
 // Readings (ContactReading, PlantPort's contract): the force of the environment on the body, world
 // frame, mean over the Step (MuJoCo's contact forces of every substep times h over dt); point, normal
 // and penetration of the last substep. A lumped world (World::lump_rigid_links) reports a non-contact
-// link's contact as its whole rigid group's, as Bullet's plant does.
+// link's contact as its whole rigid group's, as Bullet's plant does. Poses (LinkPose, ObstaclePose)
+// are of the state after the Step, the state q() and qd() report (mj_step2 leaves MuJoCo's poses at
+// the last substep's start: the plant recomputes them).
 //
 // MuJoCo's messages: a MuJoCo warning (e.g. a diverged state, mjWARN_BADQACC) is one line on stderr,
 // "refshape: MuJoCo warning: ...", and a MuJoCo error one line on stderr and a std::runtime_error;
