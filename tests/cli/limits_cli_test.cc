@@ -1,4 +1,4 @@
-// Hostile input sizes as a user meets them (issue 6): each is refused up front with exit code 2 and
+// Hostile input sizes as a user meets them: each is refused up front with exit code 2 and
 // one stderr line, without a stall, a crash or anything written.
 #include <gtest/gtest.h>
 

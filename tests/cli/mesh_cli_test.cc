@@ -1,4 +1,4 @@
-// Hostile meshes as a user meets them (issue 11): `refshape validate` on a scenario whose robot
+// Hostile meshes as a user meets them: `refshape validate` on a scenario whose robot
 // profile points at a URDF that uses the mesh. Each is exit 2 with one stderr line naming the URDF,
 // the link and the mesh, in little memory; none crashes the importer.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Output paths through the real binary (issue 11, classes 1, 2, 3 and 8): every command that writes
+// Output paths through the real binary (data loss, an output replacing its input, special files, exit codes): every command that writes
 // (run, sweep, reproduce, render, shape) replaces or deletes only what it can prove it wrote; any
 // other target is exit 2 with one stderr line naming the path, and nothing is touched (the listing
 // and every file's content are the same before and after). The rule itself: io/output_path.h.
@@ -56,7 +56,7 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-// ---- class 1: data loss through an output path
+// ---- data loss through an output path
 
 TEST(OutputOwnership, RunRefusesAFolderWithAManifestThatIsNotRefshapesOrHoldsMore) {
   ScratchDir d("own_run_manifest");
@@ -166,7 +166,7 @@ TEST(OutputOwnership, RenderAndShapeReplaceOnlyTheirOwnFiles) {
   EXPECT_EQ(Snapshot(d.path()), with_user_frame);
 }
 
-// ---- class 2: an output that replaces its own input
+// ---- an output that replaces its own input
 
 TEST(OutputIdentity, AnOutputThatIsAnInputIsRefusedWhateverItsSpelling) {
   ScratchDir d("identity");
@@ -186,7 +186,7 @@ TEST(OutputIdentity, AnOutputThatIsAnInputIsRefusedWhateverItsSpelling) {
   EXPECT_EQ(run_folder::VerifyRunFolder(d / "run"), "");
 }
 
-// ---- class 3: special files
+// ---- special files
 
 TEST(OutputSpecialFiles, FifosDevicesAndLinksAreRefusedNeverReplaced) {
   ScratchDir d("special");
@@ -216,7 +216,7 @@ TEST(OutputSpecialFiles, FifosDevicesAndLinksAreRefusedNeverReplaced) {
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
 }
 
-// ---- class 8: exit codes and messages, outputs checked before the work
+// ---- exit codes and messages, outputs checked before the work
 
 TEST(OutputMessages, AnExistingFolderAsAFileIsExitTwoWithItsReason) {
   ScratchDir d("msg_folder");

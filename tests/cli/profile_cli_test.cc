@@ -1,4 +1,4 @@
-// Robot profiles as a user writes them (issue 11): a sensor's `radius` is its collision sphere
+// Robot profiles as a user writes them: a sensor's `radius` is its collision sphere
 // (robots/README.md). A sensor link without <collision> gets the sphere; a sphere of another radius
 // is exit 2 naming the profile, the key, the link and both values -- never exit 1.
 #include <gtest/gtest.h>

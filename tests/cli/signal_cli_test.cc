@@ -1,4 +1,4 @@
-// SIGINT and SIGTERM mid-work (issue 11, class 4): `refshape run`, `render`, `shape`, `sweep` and
+// SIGINT and SIGTERM mid-work: `refshape run`, `render`, `shape`, `sweep` and
 // `reproduce` started as a user would, signalled once they are working, exit 130 (SIGINT) or 143
 // (SIGTERM) with one line saying so, and leave no temporary and no half-written result; an
 // interrupted reproduction resumes in its own folder. The machinery: io/stop_signal.h,

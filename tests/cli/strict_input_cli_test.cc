@@ -1,4 +1,4 @@
-// Input that used to be accepted silently or to go wrong numerically (issue 11, classes 6 and 7): a
+// Input that used to be accepted silently or to go wrong numerically: a
 // key given twice, a second YAML document, a sweep range on an integer key, a frame count past the
 // render limit. Each is exit code 2 with one stderr line, and nothing is written.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Mesh files for the tests of the mesh pre-check (sim/include/refshape/io/limits.h ScanMesh):
-// well-formed STL and OBJ of a given size, and the hostile files of issue 11 -- COLLADA nested deep
+// well-formed STL and OBJ of a given size, and hostile files -- COLLADA nested deep
 // or instanced many times, binary STL headers that lie about the facet count, a truncated binary
 // STL, an unknown format renamed to .stl. Generated, never copied from anywhere.
 #pragma once

@@ -217,7 +217,7 @@ TEST_F(OwnershipTest, ARunFolderWithoutItsManifestHoldingAUsersFileIsNeverDelete
 
 // ---- 2. shards stable for a submission; unfinished.txt true after a local sweep
 
-// The sequence: plan -> shard 1/2 -> merge -> shard 0/2 -> merge. Before, the merge
+// The sequence that lost points: plan -> shard 1/2 -> merge -> shard 0/2 -> merge. Before, the merge
 // rewrote the list the shards index into, and shard 0/2 then missed points 2, 6 and 10.
 TEST_F(ClusterTest, AMergeBetweenShardsChangesNoShardsPoints) {
   SweepFile("[5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110]");

@@ -612,7 +612,7 @@ TEST_F(SweepTest, SigtermStopsTheSweepLeavingAConsistentFolder) {
   EXPECT_EQ(CountLines(log_, "done"), done);
 }
 
-// Ctrl-C of a sweep (issue 16): a run that had finished writing when the SIGTERM reached it was
+// Ctrl-C of a sweep: a run that had finished writing when the SIGTERM reached it was
 // reported "failed: signal SIGTERM ... after writing its run folder" (and kept as ok on resume), a
 // run stopped before its first line left an empty log, and the summary said "1 failed".
 TEST_F(SweepTest, SigtermAfterARunFinishedWritingKeepsItOkAndLeavesNoEmptyLog) {
@@ -845,7 +845,7 @@ TEST_F(SweepTest, ARunWhoseFolderDoesNotVerifyIsAFailureAndIsRedoneOnResume) {
 namespace refshape::experiments {
 namespace {
 
-// ---- streaming plans (issue 11 class 9)
+// ---- streaming plans
 
 // A combination of two values that are each valid (checked up front, one by one) but not together
 // (duration / physics.dt over the step limit) is that point's failure, found just before it runs;

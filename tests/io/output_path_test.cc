@@ -1,7 +1,7 @@
 // The output-path rule (io/output_path.h), the temporary names and their owners (io/temporary.h),
-// and the stop signals (io/stop_signal.h): each case of issue 11's classes 1-4 and 8 at the level
-// of the library every command uses. The same cases through the real binary: tests/cli/
-// output_cli_test.cc and signal_cli_test.cc.
+// and the stop signals (io/stop_signal.h): each case (data loss, an output replacing its input,
+// special files, signals, exit codes) at the level of the library every command uses. The same
+// cases through the real binary: tests/cli/output_cli_test.cc and signal_cli_test.cc.
 #include "refshape/io/output_path.h"
 
 #include <gtest/gtest.h>
@@ -199,7 +199,7 @@ TEST(ScopedTemporary, RemovesUnlessKept) {
   EXPECT_FALSE(fs::exists(d / "r"));
 }
 
-// ---- CheckOutput: the classes of issue 11
+// ---- CheckOutput: links, devices, fifos, inputs and foreign files
 
 TEST(CheckOutput, SymlinksDevicesAndFifosAreRefused) {
   Scratch d;

@@ -1,4 +1,4 @@
-// The configs owned by their components (issue 10): every shipped file round-trips through its one
+// The configs owned by their components: every shipped file round-trips through its one
 // Serialize; each range is declared once (the YAML reader, the validate archive and the components'
 // constructors reject the same value with the same allowed range); the type enums.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // The mesh pre-check (io::limits::ScanMesh, ReadMeshFile) and the bounded import (ImportMeshFile) that
-// the URDF loader, the plant and the renderer share (issue 11, hostile meshes): the format is
+// the URDF loader, the plant and the renderer share, against hostile meshes: the format is
 // decided and the cost bounded before assimp sees a byte, and every refusal is one io::InputError line.
 #include "refshape/io/mesh_file.h"
 

@@ -169,7 +169,7 @@ double ImplicitEulerPeak(double m, double k, double c, double v, double gap, dou
   return peak;
 }
 
-// The impact's bound at the shipped step against the continuous peak: the 3 %, on every
+// The impact's bound at the shipped step against the continuous peak: 3 %, on every
 // engine but Bullet, whose implicit contact spring costs 4.3 % at 1 ms by its own law (above): its
 // bound is that law's cost plus 0.5 %, and the test checks it meets the law itself to 0.5 %.
 double ImpactTolerance(const std::string& engine) { return engine == "bullet" ? 0.048 : 0.03; }

@@ -1129,7 +1129,7 @@ TEST(PlantContact, MeshCollisionBecomesAConvexHull) {
 namespace refshape::sim {
 namespace {
 
-// Issue 14 item 2: the frozen hand lumped into the flange's Bullet body. Against one Bullet link per
+// The frozen hand lumped into the flange's Bullet body. Against one Bullet link per
 // URDF link: every description link's pose (the lumped ones from their fixed offsets) and the
 // sensors' contact agree while the arm swings down under a PD and presses the first finger's sensor
 // into a box; a hand link that is not kept has no material of its own and reports its body's contact.
@@ -1339,7 +1339,7 @@ TEST(PlantLumping, ContactLinksPressTheForearmAndRideCompliantFingersAsSeparateL
 namespace refshape::sim {
 namespace {
 
-// Issue 12 item 2: a compliant finger under the plant's own joint loops is, statically, the joint
+// A compliant finger under the plant's own joint loops is, statically, the joint
 // stiffness mapped through the finger Jacobian: tip deflection = J K_q^-1 J^T F (K_tip^-1). The
 // shipped hand's first finger (J4, J3, J2 servoed; J1 = J2 through <mimic>, so J2's column is J2 + J1),
 // everything else frozen, no gravity; a frictionless rigid plate pushes its dome 1 mm along the

@@ -131,7 +131,7 @@ TEST_F(ScenarioTest, ErrorsNameFileLineKeyValueAndAllowed) {
             std::string::npos);
 }
 
-// A run records every step: a duration/dt the memory cannot hold is refused up front (issue 6).
+// A run records every step: a duration/dt the memory cannot hold is refused up front.
 TEST_F(ScenarioTest, TooManyStepsAreRefusedWithTheMemoryEstimate) {
   const std::string e = ErrorOf("robot: robot.yaml\nduration: 3600\nphysics: {dt: 1.0e-5}\n");
   EXPECT_NE(e.find(":2: key 'duration': value '3600' needs 3.6e+08 steps of physics.dt = 1e-05 s"),

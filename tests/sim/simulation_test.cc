@@ -1,4 +1,4 @@
-// Validation of the simulated robot as a whole (issue 3): the physics, not just "it runs".
+// Validation of the simulated robot as a whole: the physics, not just "it runs".
 // Uses the shipped robot (robots/lwr4plus_shadow_lite) and scenarios.
 #include "refshape/sim/simulation.h"
 
@@ -211,7 +211,7 @@ TEST(SimulationValidation, TwoRunsAreBitIdentical) {
   EXPECT_EQ(ra.record.tau, rb.record.tau);
 }
 
-// Issue 14 item 2: the rigid hand lumped into the flange's Bullet body (the sensor links too, as
+// The rigid hand lumped into the flange's Bullet body (the sensor links too, as
 // contact links with their own material and reading) moves the robot as one Bullet link per URDF link does: the whole wood run, the
 // impact, the shaper's reaction and the retreat included, in both the free approach and contact.
 TEST(SimulationValidation, LumpedRigidHandGivesThePerLinkFingertipTrajectory) {
@@ -236,7 +236,7 @@ TEST(SimulationValidation, LumpedRigidHandGivesThePerLinkFingertipTrajectory) {
   RecordProperty("worst_fingertip_difference_m", std::to_string(worst_s));
 }
 
-// Issue 12 item 2: compliant fingers (each finger joint under its own position loop in the plant)
+// Compliant fingers (each finger joint under its own position loop in the plant)
 // give under the impact on the wood: a lower peak than the frozen hand at the same step. The arm's
 // controller model is the same lumped hand either way (7 dofs).
 TEST(SimulationValidation, CompliantFingersLowerTheImpactPeak) {
@@ -375,7 +375,7 @@ INSTANTIATE_TEST_SUITE_P(
 namespace refshape::sim {
 namespace {
 
-// Robot profiles (issue 11): a sensor's `radius` is its collision sphere, centred at the link
+// Robot profiles: a sensor's `radius` is its collision sphere, centred at the link
 // origin (robots/README.md). The shipped arm + tool, copied to a scratch folder and edited.
 class SensorSphere : public ::testing::Test {
  protected:

@@ -333,7 +333,7 @@ TEST(TickLoop, ANonFinitePlantStateStopsTheRun) {
   EXPECT_DOUBLE_EQ(r.simulated_time, 0.1);
 }
 
-// Issue 14 item 4: the pose record is sized (and its memory touched) before the first tick and
+// The pose record is sized (and its memory touched) before the first tick and
 // trimmed to what was recorded: a run that stops early keeps exactly its frames; the loop's own time
 // excludes that set-up and the metrics.
 TEST(TickLoop, ThePoseRecordIsSizedBeforeTheLoopAndTrimmedToTheFramesRecorded) {

@@ -47,7 +47,7 @@ std::string LoadError(const std::string& file, const std::string& text) {
   return "";
 }
 
-// Hostile sizes (issue 6): each ends in one io::InputError line, not a stack overflow, a stall or an
+// Hostile sizes: each ends in one io::InputError line, not a stack overflow, a stall or an
 // exhausted memory.
 TEST(UrdfLoaderLimits, DeepElementNestingIsRefusedBeforeTheXmlParser) {
   // 300000 nested elements overflowed TinyXML's recursive parser (a segmentation fault) before the
