@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,6 +13,12 @@ namespace {
 
 std::string Field(const char* name, int i, const RobotModel& model) {
   return std::string(name) + "[" + std::to_string(i) + "] (joint '" + model.dof_name(i) + "')";
+}
+
+std::string UnknownLawText(ControllerType type) {
+  std::string allowed;
+  for (const ControllerLaw& law : EmbeddedController::Laws()) allowed += (allowed.empty() ? "" : ", ") + std::string(law.name);
+  return "type = " + std::to_string(static_cast<int>(type)) + " names no law; allowed: " + allowed;
 }
 
 }  // namespace
@@ -50,7 +57,9 @@ std::string ValidateControllerConfig(const ControllerConfig& c, const RobotModel
   }
   const Eigen::VectorXd q_home = c.q_home.size() == n ? c.q_home : Eigen::VectorXd::Zero(n);
   if (!q_home.allFinite()) return "q_home is not finite";
-  const bool computed_torque = c.type == ControllerType::kComputedTorque;
+  const ControllerLaw* found = EmbeddedController::FindLaw(c.type);
+  if (!found) return UnknownLawText(c.type);
+  const ControllerLaw& law = *found;
   const Eigen::MatrixXd H = model.MassMatrix(q_home);
   const double margin = 1.0 - c.max_damping_number / 2.0;  // relative, same as a's margin to 2
   for (int i = 0; i < n; ++i) {
@@ -59,11 +68,12 @@ std::string ValidateControllerConfig(const ControllerConfig& c, const RobotModel
       return "joint '" + model.dof_name(i) + "' has joint-space inertia H_ii = " + io::ShortNumberText(h) +
              " at q_home: the model has no mass beyond it, so no gain is stable";
     }
-    // computed_torque divides the inertia out: each joint's error loop has unit inertia.
-    const double m = computed_torque ? 1.0 : h;
-    const std::string per = computed_torque ? "" : "/H_ii";
-    const std::string where = computed_torque ? " (computed_torque: the error loop has unit inertia)"
-                                              : " (H_ii = " + io::ShortNumberText(h) + " kg m^2 at q_home)";
+    // A law that divides the inertia out (computed_torque): each joint's error loop has unit inertia.
+    const double m = law.loop_inertia(h);
+    const std::string per = law.unit_loop_inertia ? "" : "/H_ii";
+    const std::string where = law.unit_loop_inertia
+                                  ? " (" + std::string(law.name) + ": the error loop has unit inertia)"
+                                  : " (H_ii = " + io::ShortNumberText(h) + " kg m^2 at q_home)";
     const double a = c.dt * c.kd(i) / m;
     const double b = c.dt * c.dt * c.kp(i) / m;
     if (a > c.max_damping_number) {
@@ -81,8 +91,33 @@ std::string ValidateControllerConfig(const ControllerConfig& c, const RobotModel
   return {};
 }
 
+namespace {
+double JointLoopInertia(double h_ii) { return h_ii; }
+double UnitLoopInertia(double) { return 1.0; }
+}  // namespace
+
+// The laws, one row each, in ControllerType order.
+std::span<const ControllerLaw> EmbeddedController::Laws() noexcept {
+  static const ControllerLaw kLaws[] = {
+      {ControllerType::kPdGravity, "pd_gravity", &JointLoopInertia, false, &EmbeddedController::PdGravityPosition},
+      {ControllerType::kComputedTorque, "computed_torque", &UnitLoopInertia, true,
+       &EmbeddedController::ComputedTorquePosition},
+  };
+  return kLaws;
+}
+
+const ControllerLaw* EmbeddedController::FindLaw(ControllerType type) noexcept {
+  const auto i = static_cast<std::size_t>(type);
+  return i < Laws().size() && Laws()[i].type == type ? &Laws()[i] : nullptr;
+}
+
+const ControllerLaw& EmbeddedController::Law(ControllerType type) {
+  if (const ControllerLaw* law = FindLaw(type)) return *law;
+  throw std::invalid_argument("EmbeddedController: " + UnknownLawText(type));
+}
+
 EmbeddedController::EmbeddedController(const RobotModel& model, const ControllerConfig& config)
-    : model_(model), config_(config) {
+    : model_(model), config_(config), law_(&Law(config.type)) {
   const std::string error = ValidateControllerConfig(config, model);
   if (!error.empty()) throw std::invalid_argument("EmbeddedController: " + error);
   const int n = model.num_dofs();
@@ -130,42 +165,10 @@ ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::Vecto
     return status_ = ControllerStatus::kNonFiniteInput;
   }
   acc_scale_ = 1.0;
-  const bool computed_torque = mode_ == ControlMode::kPosition && config_.type == ControllerType::kComputedTorque;
-  // computed_torque's law has G inside c + G (bias_): G alone is not evaluated for it (gravity()).
-  if (!computed_torque) model_.Gravity(q, g_);
-  if (computed_torque) {
-    acc_ = qdd_ref + config_.kp.cwiseProduct(q_ref - q) + config_.kd.cwiseProduct(qd_ref - qd);
-    // tau_c_ = H acc + c + G. Within every limit (the common case) that is the command, and c + G
-    // alone is not needed: bias() evaluates it on demand from the stored state.
-    model_.InverseDynamics(q, qd, acc_, tau_c_);
-    q_last_ = q;
-    qd_last_ = qd;
-    bias_known_ = false;
-    bool within = true;
-    for (int i = 0; i < n; ++i) within = within && std::abs(tau_c_(i) + tau_extra(i)) <= tau_max_(i);
-    if (within) {
-      tau_c_ += tau_extra;
-    } else {
-      // tau_c_ again and bias_ = c + G, in one RNE pass on a chain.
-      model_.InverseDynamicsAndBias(q, qd, acc_, tau_c_, bias_);
-      bias_known_ = true;
-      // Torque-limited: scale H acc by the largest s in [0, 1] that keeps every joint within its
-      // limit, so that the commanded acceleration keeps its direction in joint space (a per-joint
-      // clamp would turn it, i.e. steer the fingertip sideways). A joint whose c + G + tau_extra
-      // alone is beyond its limit sets no bound: the clamp below acts on it.
-      double scale = 1.0;
-      for (int i = 0; i < n; ++i) {
-        const double base = bias_(i) + tau_extra(i), inertial = tau_c_(i) - bias_(i), limit = tau_max_(i);
-        if (std::abs(base + inertial) <= limit || std::abs(base) > limit) continue;
-        scale = std::min(scale, ((inertial > 0.0 ? limit : -limit) - base) / inertial);  // in [0, 1)
-      }
-      acc_scale_ = scale;
-      tau_c_ = bias_ + scale * (tau_c_ - bias_) + tau_extra;
-    }
-  } else if (mode_ == ControlMode::kPosition) {
-    tau_c_ = config_.kp.cwiseProduct(q_ref - q) + config_.kd.cwiseProduct(qd_ref - qd) + g_ +
-             tau_extra;
+  if (mode_ == ControlMode::kPosition) {
+    law_->position(*this, q, qd, q_ref, qd_ref, qdd_ref, tau_extra);
   } else {
+    model_.Gravity(q, g_);
     tau_c_ = g_ + tau_extra;
   }
   num_saturated_ = 0;
@@ -182,6 +185,56 @@ ControllerStatus EmbeddedController::Compute(const Eigen::Ref<const Eigen::Vecto
     tau_(i) = t;
   }
   return status_ = ControllerStatus::kOk;
+}
+
+// pd_gravity: tau_c = Kp e + Kd e' + G(q) + tau_extra.
+void EmbeddedController::PdGravityPosition(EmbeddedController& c, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                           const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                           const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                                           const Eigen::Ref<const Eigen::VectorXd>& qd_ref,
+                                           const Eigen::Ref<const Eigen::VectorXd>&,
+                                           const Eigen::Ref<const Eigen::VectorXd>& tau_extra) noexcept {
+  c.model_.Gravity(q, c.g_);
+  c.tau_c_ = c.config_.kp.cwiseProduct(q_ref - q) + c.config_.kd.cwiseProduct(qd_ref - qd) + c.g_ + tau_extra;
+}
+
+// computed_torque: tau_c = ID(q, qd, qdd_ref + Kp e + Kd e') + tau_extra, torque-limited by direction.
+// Its law has G inside c + G (bias_): G alone is not evaluated for it (gravity()).
+void EmbeddedController::ComputedTorquePosition(EmbeddedController& c, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                                const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                                                const Eigen::Ref<const Eigen::VectorXd>& qd_ref,
+                                                const Eigen::Ref<const Eigen::VectorXd>& qdd_ref,
+                                                const Eigen::Ref<const Eigen::VectorXd>& tau_extra) noexcept {
+  const int n = c.num_dofs();
+  c.acc_ = qdd_ref + c.config_.kp.cwiseProduct(q_ref - q) + c.config_.kd.cwiseProduct(qd_ref - qd);
+  // tau_c_ = H acc + c + G. Within every limit (the common case) that is the command, and c + G
+  // alone is not needed: bias() evaluates it on demand from the stored state.
+  c.model_.InverseDynamics(q, qd, c.acc_, c.tau_c_);
+  c.q_last_ = q;
+  c.qd_last_ = qd;
+  c.bias_known_ = false;
+  bool within = true;
+  for (int i = 0; i < n; ++i) within = within && std::abs(c.tau_c_(i) + tau_extra(i)) <= c.tau_max_(i);
+  if (within) {
+    c.tau_c_ += tau_extra;
+    return;
+  }
+  // tau_c_ again and bias_ = c + G, in one RNE pass on a chain.
+  c.model_.InverseDynamicsAndBias(q, qd, c.acc_, c.tau_c_, c.bias_);
+  c.bias_known_ = true;
+  // Torque-limited: scale H acc by the largest s in [0, 1] that keeps every joint within its
+  // limit, so that the commanded acceleration keeps its direction in joint space (a per-joint
+  // clamp would turn it, i.e. steer the fingertip sideways). A joint whose c + G + tau_extra
+  // alone is beyond its limit sets no bound: the clamp below acts on it.
+  double scale = 1.0;
+  for (int i = 0; i < n; ++i) {
+    const double base = c.bias_(i) + tau_extra(i), inertial = c.tau_c_(i) - c.bias_(i), limit = c.tau_max_(i);
+    if (std::abs(base + inertial) <= limit || std::abs(base) > limit) continue;
+    scale = std::min(scale, ((inertial > 0.0 ? limit : -limit) - base) / inertial);  // in [0, 1)
+  }
+  c.acc_scale_ = scale;
+  c.tau_c_ = c.bias_ + scale * (c.tau_c_ - c.bias_) + tau_extra;
 }
 
 const Eigen::VectorXd& EmbeddedController::bias() const noexcept {

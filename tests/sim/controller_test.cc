@@ -354,5 +354,27 @@ TEST_F(ControllerTest, ComputedTorqueStabilityCheckUsesUnitInertia) {
   EXPECT_THROW(EmbeddedController(model_, c), std::invalid_argument);
 }
 
+// The law comes from one table: every descriptor of the registry names a law that has a row, each
+// row sits at its id, and an id without a row is refused by the check (a message naming the laws)
+// and by the constructor, whether called from C++ or from the Python module.
+TEST_F(ControllerTest, EveryControllerKindNamesALawOfTheTable) {
+  const ControllerRegistry& r = ControllerRegistry::Global();
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const ControllerKind& kind = r.kind(static_cast<ControllerKindId>(i));
+    const ControllerLaw* law = EmbeddedController::FindLaw(kind.law);
+    ASSERT_NE(law, nullptr) << kind.name;
+    EXPECT_EQ(law->type, kind.law) << kind.name;
+    EXPECT_NE(law->position, nullptr) << kind.name;
+  }
+  for (std::size_t i = 0; i < EmbeddedController::Laws().size(); ++i)
+    EXPECT_EQ(static_cast<std::size_t>(EmbeddedController::Laws()[i].type), i);
+  EXPECT_EQ(EmbeddedController(model_, LwrConfig()).law().type, ControllerType::kPdGravity);
+  EXPECT_EQ(EmbeddedController(model_, ComputedTorqueConfig()).law().type, ControllerType::kComputedTorque);
+  ControllerConfig c = LwrConfig();
+  c.type = static_cast<ControllerType>(7);
+  EXPECT_EQ(ValidateControllerConfig(c, model_), "type = 7 names no law; allowed: pd_gravity, computed_torque");
+  EXPECT_THROW(EmbeddedController(model_, c), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace refshape::sim

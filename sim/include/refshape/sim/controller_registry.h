@@ -47,7 +47,7 @@ struct ControllerGainsInput {
 
 struct ControllerKind {
   std::string name;                            // controller.type
-  ControllerType law = ControllerType::kPdGravity;  // the embedded controller's law
+  ControllerType law = ControllerType::kPdGravity;  // the embedded controller's law: its row of EmbeddedController::Laws()
   std::optional<ErasedConfig> params;          // the default parameters (keys in `controller`); nullopt: none
   // The gains (kp, kd, one entry per joint of the profile) for these parameters (null: none).
   std::pair<Eigen::VectorXd, Eigen::VectorXd> (*gains)(const ErasedConfig* params, const ControllerGainsInput& in) = nullptr;

@@ -42,6 +42,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -54,8 +55,32 @@ namespace refshape::sim {
 
 enum class ControlMode { kPosition, kGravityCompensation };
 enum class ControllerStatus { kOk, kNonFiniteInput };
-// The law (above); the scenario's names for them and how each makes its gains: controller_registry.h.
+// The law (above), by its id; the scenario's names for them and how each makes its gains:
+// controller_registry.h, whose descriptors name their law by this id.
 enum class ControllerType { kPdGravity, kComputedTorque };
+
+class EmbeddedController;
+
+// One law as a function table: what it commands in position mode, and what its stability check
+// needs (the inertia a joint's error loop sees). EmbeddedController::Law(type) gives the law of an
+// id; the controller looks it up once, at construction, so a tick calls the law without deciding
+// which one it is. Adding a law: its id above, its position command (a static member of
+// EmbeddedController), its row in embedded_controller.cc's table, and the descriptor naming it.
+struct ControllerLaw {
+  ControllerType type;
+  const char* name;  // as the scenario names it (controller.type)
+  // The inertia m_i of joint i's error loop, from H_ii at q_home [kg m^2]: H_ii, or 1 for a law
+  // that divides the inertia out.
+  double (*loop_inertia)(double h_ii);
+  // The stability message's account of m_i: "/H_ii" and " (H_ii = ... kg m^2 at q_home)", or "" and
+  // " (computed_torque: the error loop has unit inertia)".
+  bool unit_loop_inertia;
+  // tau_c_ of one position-mode tick (the inputs already checked: sizes and finiteness).
+  void (*position)(EmbeddedController& c, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& qd, const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                   const Eigen::Ref<const Eigen::VectorXd>& qd_ref, const Eigen::Ref<const Eigen::VectorXd>& qdd_ref,
+                   const Eigen::Ref<const Eigen::VectorXd>& tau_extra) noexcept;
+};
 
 // The one default law, of the scenario's `controller.type` and of a ControllerConfig alike
 // (docs/models.md: the evidence for computed torque on the LWR4+).
@@ -121,9 +146,29 @@ class EmbeddedController {
   const Eigen::VectorXd& effort_limits() const noexcept { return tau_max_; }
   int num_dofs() const noexcept { return static_cast<int>(tau_.size()); }
 
+  // Every law, in ControllerType order; the law of an id (nullptr / std::invalid_argument for an id
+  // without one).
+  static std::span<const ControllerLaw> Laws() noexcept;
+  static const ControllerLaw* FindLaw(ControllerType type) noexcept;
+  static const ControllerLaw& Law(ControllerType type);
+  const ControllerLaw& law() const noexcept { return *law_; }
+
  private:
+  static void PdGravityPosition(EmbeddedController& c, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qd, const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                                const Eigen::Ref<const Eigen::VectorXd>& qd_ref,
+                                const Eigen::Ref<const Eigen::VectorXd>& qdd_ref,
+                                const Eigen::Ref<const Eigen::VectorXd>& tau_extra) noexcept;
+  static void ComputedTorquePosition(EmbeddedController& c, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                     const Eigen::Ref<const Eigen::VectorXd>& q_ref,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qd_ref,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qdd_ref,
+                                     const Eigen::Ref<const Eigen::VectorXd>& tau_extra) noexcept;
+
   const RobotModel& model_;
   ControllerConfig config_;
+  const ControllerLaw* law_;
   Eigen::VectorXd tau_max_;
   ControlMode mode_ = ControlMode::kPosition;
   ControllerStatus status_ = ControllerStatus::kOk;
