@@ -13,6 +13,7 @@ target_include_directories(refshape_text INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/t
 add_library(refshape_io
   src/input_error.cc
   src/atomic_file.cc
+  src/file_read.cc
   src/yaml_reader.cc
   src/yaml_archive.cc
   src/csv.cc

@@ -33,6 +33,7 @@ refshape_add_test(strategy_alloc_tests
 refshape_add_test(io_tests
   SOURCES io/yaml_reader_test.cc io/csv_test.cc io/config_archive_test.cc io/output_path_test.cc
           io/decimal_print_test.cc io/command_exit_test.cc
+          io/file_read_test.cc
   LIBS refshape::io)
 
 # The run folder: record, metrics, scene, writer, manifest, reader.
@@ -214,6 +215,12 @@ add_test(NAME layering_check
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layering_check_catches_violations
   COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test.py)
+# Every user file through io: no raw file open outside io/ but the allow-list's, each with its reason
+# (tests/layering/file_open_check.py), and the check itself on planted opens.
+add_test(NAME file_open_check
+  COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/file_open_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME file_open_check_catches_violations
+  COMMAND ${REFSHAPE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/file_open_check.py --self-test)
 
 # The fuzz targets of every parser of user input, and the replay of their corpus (tests/fuzz/).
 add_subdirectory(fuzz)

@@ -12,6 +12,7 @@
 #include <optional>
 #include <utility>
 
+#include "refshape/io/file_read.h"
 #include "refshape/render/camera.h"
 #include "refshape/render/image.h"
 #include "refshape/run_folder/reader.h"
@@ -97,10 +98,7 @@ std::string FramesOwnership(const std::filesystem::path& dir) {
                             name.find_first_not_of("0123456789", 6) == name.size() - 4;
     if (!frame_name) return "is not a refshape frame folder: it holds '" + shown + "', which refshape did not write";
     // The PNG's text chunks come before its image data: the first 4 KiB hold the signature.
-    std::ifstream in(it->path(), std::ios::binary);
-    std::string head(4096, '\0');
-    in.read(head.data(), static_cast<std::streamsize>(head.size()));
-    head.resize(static_cast<std::size_t>(in.gcount()));
+    const std::string head = io::ReadFileHead(it->path(), 4096);
     if (head.rfind("\x89PNG\r\n\x1a\n", 0) != 0 || head.find(std::string("Software") + '\0' + kPngSoftware) == std::string::npos)
       return "is not a refshape frame folder: '" + shown + "' is not a frame refshape render wrote";
   }

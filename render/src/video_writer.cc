@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/number_text.h"
 #include "refshape/io/stop_signal.h"
@@ -51,7 +52,7 @@ std::string FormatFps(double fps) {
 std::string VideoOwnership(const std::filesystem::path& file) {
   const std::string no = "is not a video refshape render wrote (no '" + std::string(kVideoComment) +
                          "' tag)";
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in = io::OpenFileForReading(file);
   in.seekg(0, std::ios::end);
   const std::uint64_t file_bytes = in ? static_cast<std::uint64_t>(in.tellg()) : 0;
   in.seekg(0);
@@ -192,7 +193,7 @@ void VideoWriter::Abort() {
 }
 
 std::string VideoWriter::LastLogLine() const {
-  std::ifstream in(log_.path());
+  std::istringstream in(io::ReadFileIfReadable(log_.path()).value_or(std::string()));
   std::string line, last;
   while (std::getline(in, line))
     if (!line.empty()) last = line;

@@ -12,12 +12,14 @@
 #include <sstream>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/output_path.h"
 
@@ -99,25 +101,13 @@ FileDigest DigestBytes(std::string_view bytes) {
 }
 
 FileDigest DigestFile(const fs::path& file) {
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0)
-    throw std::runtime_error(file.string() + ": cannot be read (" + std::strerror(errno) + ")");
   FileDigest d;
   uLong crc = ::crc32(0L, Z_NULL, 0);
-  std::vector<unsigned char> buf(1 << 16);
-  for (;;) {
-    const ssize_t n = ::read(fd, buf.data(), buf.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      throw std::runtime_error(file.string() + ": cannot be read (" + std::strerror(err) + ")");
-    }
-    if (n == 0) break;
-    crc = ::crc32(crc, buf.data(), static_cast<uInt>(n));
+  const int err = io::ReadFileChunks(file, [&](const char* data, std::size_t n) {
+    crc = ::crc32(crc, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(n));
     d.bytes += static_cast<std::uintmax_t>(n);
-  }
-  ::close(fd);
+  });
+  if (err != 0) throw std::runtime_error(file.string() + ": cannot be read (" + std::strerror(err) + ")");
   d.crc32 = static_cast<std::uint32_t>(crc);
   return d;
 }
@@ -234,10 +224,8 @@ std::string FolderOwnership(const fs::path& dir, std::string_view kind) {
 
 void AddToManifest(const fs::path& dir, const std::vector<std::string>& names) {
   const fs::path manifest = dir / "manifest.json";
-  std::ifstream in(manifest, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::optional<std::string> read = io::ReadFileIfReadable(manifest);
+  const std::string text = read.value_or(std::string());
   // The manifest as WriteRunFolder writes it: ..., "files": {...}\n}\n with "files" last.
   const std::size_t at = text.rfind("\n  \"files\": ");
   YAML::Node root;
@@ -245,7 +233,7 @@ void AddToManifest(const fs::path& dir, const std::vector<std::string>& names) {
     root = YAML::Load(text);
   } catch (const YAML::Exception&) {
   }
-  if (!in || at == std::string::npos || !root.IsMap() || !root["files"] || !root["files"].IsMap())
+  if (!read || at == std::string::npos || !root.IsMap() || !root["files"] || !root["files"].IsMap())
     throw std::runtime_error(manifest.string() + ": cannot add " + (names.empty() ? "" : names[0]) +
                              " (not a manifest refshape wrote)");
   std::vector<std::pair<std::string, FileDigest>> files;

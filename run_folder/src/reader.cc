@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "refshape/io/csv.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/manifest.h"
@@ -141,7 +142,7 @@ Scene LoadScene(const std::filesystem::path& scene_yaml,
 PoseTrack LoadPoseTrack(const std::filesystem::path& poses_bin, int expected_bodies,
                         std::vector<std::string>* warnings) {
   const std::string file = poses_bin.string();
-  std::ifstream in(poses_bin, std::ios::binary);
+  std::ifstream in = io::OpenFileForReading(poses_bin);
   if (!in) {
     std::error_code ec;
     throw InputError({file, 0}, std::filesystem::exists(poses_bin, ec)

@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/run_folder/manifest.h"
 #include "refshape/run_folder/metric_fields.h"
@@ -138,7 +139,7 @@ Column Describe(const std::string& name) {
 
 // The first line of timeseries.csv, split at ','.
 std::vector<std::string> ReadHeader(const fs::path& csv) {
-  std::ifstream in(csv, std::ios::binary);
+  std::ifstream in = io::OpenFileForReading(csv);
   if (!in) throw io::InputError({csv.string(), 0}, "cannot be read; allowed: a run folder's timeseries.csv");
   std::string line;
   // A header is a few hundred bytes; a file without a line end in its first MiB is not a CSV.

@@ -7,6 +7,7 @@
 
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/yaml_archive.h"
 #include "refshape/io/stop_signal.h"
@@ -19,12 +20,7 @@ constexpr const char* kOutputHeader = "t,sd_x,sd_y,sd_z,x_x,x_y,x_z,z_x,z_y,z_z,
 
 // "" when the file's first line is the replay's header (a file `refshape shape` wrote).
 std::string ReplayOutputOwnership(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string first(std::strlen(kOutputHeader) + 1, '\0');
-  in.read(first.data(), static_cast<std::streamsize>(first.size()));
-  if (in.gcount() == static_cast<std::streamsize>(first.size()) &&
-      first == std::string(kOutputHeader) + "\n")
-    return {};
+  if (io::ReadFileHead(file, std::strlen(kOutputHeader) + 1) == std::string(kOutputHeader) + "\n") return {};
   return "is not an output of refshape shape (its first line is not the header " +
          std::string(kOutputHeader) + ")";
 }

@@ -1,5 +1,7 @@
 #include "refshape/sim/robot_cache.h"
 
+#include "refshape/io/file_read.h"
+
 #include <cstdint>
 #include <fstream>
 #include <iterator>
@@ -29,11 +31,7 @@ struct Entry {
   std::vector<std::pair<std::string, FileStamp>> meshes;
 };
 
-std::optional<std::string> ReadBytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return std::nullopt;
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::optional<std::string> ReadBytes(const fs::path& file) { return io::ReadFileIfReadable(file); }
 
 std::optional<FileStamp> StampOf(const std::string& file) {
   std::error_code ec;

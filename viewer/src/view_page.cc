@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -14,6 +15,7 @@
 #include "refshape/experiments/analysis/run_set.h"
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/number_text.h"
 #include "refshape/io/output_path.h"
@@ -76,11 +78,9 @@ std::string B64Of(const std::vector<T>& v) {
 }
 
 std::string ReadWhole(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  if (!in && !in.eof()) throw std::runtime_error(file.string() + ": cannot be read");
-  return s.str();
+  std::optional<std::string> text = io::ReadFileIfReadable(file);
+  if (!text) throw std::runtime_error(file.string() + ": cannot be read");
+  return std::move(*text);
 }
 
 // Debian's libjs-three: the library and its orbit controls, as classic scripts.
@@ -351,10 +351,7 @@ double AutomaticForceScale(double peak_force) {
 }
 
 std::string PageOwnership(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string head(4096, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
+  const std::string head = io::ReadFileHead(file, 4096);
   if (head.find(kPageSignature) == std::string::npos)
     return "is not a page refshape view wrote (no '" + std::string(kPageSignature) + "' in its head)";
   return {};

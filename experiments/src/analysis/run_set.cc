@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "refshape/io/csv.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/manifest.h"
@@ -184,10 +185,7 @@ std::vector<AnalysedRun> LoadRuns(const std::vector<std::string>& dirs,
       throw io::InputError({}, std::string(e.what()) + "; allowed: a run folder as `refshape run` writes it");
     }
     const fs::path scenario = r.dir / "scenario.resolved.yaml";
-    std::ifstream in(scenario, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    r.scenario = FlattenScenarioText(text.str(), scenario.string());
+    r.scenario = FlattenScenarioText(io::ReadFileIfReadable(scenario).value_or(std::string()), scenario.string());
     runs.push_back(std::move(r));
   }
   // Fallback labels: the folder names, or the paths as given when two folders share a name.

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "refshape/io/file_read.h"
 #include "refshape/io/stop_signal.h"
 
 extern char** environ;
@@ -151,14 +152,7 @@ void ChildProcess::Signal(int signal) {
 }
 
 std::string LastLine(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return {};
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  const std::streamoff start = size > 4096 ? size - 4096 : 0;
-  in.seekg(start);
-  std::string tail(static_cast<std::size_t>(size - start), '\0');
-  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  const std::string tail = io::ReadFileTail(file, 4096);
   std::size_t end = tail.size();
   while (end > 0 && std::isspace(static_cast<unsigned char>(tail[end - 1]))) --end;
   const std::size_t newline = end > 0 ? tail.rfind('\n', end - 1) : std::string::npos;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 
 namespace refshape::experiments {
@@ -80,7 +81,7 @@ std::string FolderLock::ProcessToken() {
 }
 
 FolderLock::HolderId FolderLock::Holder() const {
-  std::ifstream in(path_);
+  std::istringstream in(io::ReadFileIfReadable(path_).value_or(std::string()));
   HolderId id;
   in >> id.pid;
   if (!in) return {};
@@ -116,7 +117,7 @@ std::vector<FolderLock::Record> FolderLock::RecordsIn(const fs::path& dir) {
   for (fs::directory_iterator it(dir / kHoldersDir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.empty() || name[0] == '.') continue;  // a temporary of a record being written
-    std::ifstream in(it->path());
+    std::istringstream in(io::ReadFileIfReadable(it->path()).value_or(std::string()));
     Record r;
     r.file = it->path();
     for (std::string line; std::getline(in, line);) {

@@ -7,9 +7,11 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
+#include "refshape/io/file_read.h"
 #include "refshape/io/yaml_reader.h"
 
 namespace refshape::experiments {
@@ -88,13 +90,11 @@ void AppendCell(std::string& out, const std::string& s) { AppendCsvCell(out, s);
 }  // namespace
 
 FlatMetrics ReadFlatMetrics(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error(file.string() + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::optional<std::string> text = io::ReadFileIfReadable(file);
+  if (!text) throw std::runtime_error(file.string() + ": cannot be read");
   YAML::Node root;
   try {
-    root = YAML::Load(ss.str());  // JSON is YAML (flow style)
+    root = YAML::Load(*text);  // JSON is YAML (flow style)
   } catch (const YAML::Exception& e) {
     const std::string at = e.mark.line >= 0 ? ":" + std::to_string(e.mark.line + 1) : "";
     throw std::runtime_error(file.string() + at + ": is not valid JSON (" + e.msg +

@@ -15,6 +15,7 @@
 
 #include "refshape/experiments/sweep/child_process.h"
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/stop_signal.h"
 
@@ -27,12 +28,7 @@ namespace {
 constexpr std::size_t kPointsPerTask = 10;  // the default chunk (each task pays ~0.5 s of Slurm)
 constexpr std::size_t kMaxDefaultTasks = 1000;
 
-std::string ReadAll(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadAll(const fs::path& file) { return io::ReadFileIfReadable(file).value_or(std::string()); }
 
 }  // namespace
 
@@ -170,7 +166,7 @@ void CheckScaleOutOptions(const SweepOptions& o) {
 
 void CheckNoActiveSlurmJobs(const fs::path& dir) {
   const fs::path jobs = dir / "slurm" / "jobs.txt";
-  std::ifstream in(jobs);
+  std::istringstream in(io::ReadFileIfReadable(jobs).value_or(std::string()));
   std::vector<std::string> active;
   for (std::string kind, id; in >> kind >> id;) {
     // Without accounting, squeue is what knows a job: an unknown id (ended and purged) is an error

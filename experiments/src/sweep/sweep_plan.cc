@@ -13,6 +13,7 @@
 #include "refshape/experiments/sweep/folder_lock.h"
 #include "refshape/experiments/sweep/sweep_engine.h"
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/manifest.h"
@@ -245,13 +246,7 @@ bool CheckSameSweep(const fs::path& file, const SweepSpec& spec, const std::stri
   return false;
 }
 
-std::string ReadWholeFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadWholeFile(const fs::path& file) { return io::ReadFileIfReadable(file).value_or(std::string()); }
 
 void CheckOldPointFiles(const SweepSpec& spec, const fs::path& dir) {
   const std::size_t n = CountPoints(spec);
@@ -331,7 +326,7 @@ void WriteUnfinishedList(const fs::path& file, std::size_t n,
 
 
 std::vector<std::size_t> ReadUnfinished(const fs::path& file, std::size_t n) {
-  std::ifstream in(file);
+  std::istringstream in(io::ReadFileIfReadable(file).value_or(std::string()));
   std::vector<std::size_t> out;
   int line_no = 0;
   for (std::string line; std::getline(in, line);) {

@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 #include "refshape/experiments/sweep/summary_stats.h"
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;
@@ -118,7 +120,7 @@ std::map<std::size_t, std::string> ReadShardFailures(const fs::path& dir, std::s
   };
   std::map<std::size_t, std::vector<Attempt>> attempts;
   for (const auto& [time, file] : files) {
-    std::ifstream in(file);
+    std::istringstream in(io::ReadFileIfReadable(file).value_or(std::string()));
     std::string line;
     std::getline(in, line);  // header
     while (std::getline(in, line)) {
