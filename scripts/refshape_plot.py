@@ -424,18 +424,26 @@ def plot_traces(spec):
     save(build_traces(spec), spec["out"])
 
 
-def build_lines(spec):
+def build_panels(spec, width, height, draw, margin=0.0):
+    """One figure of spec["panels"] side by side (each `width` wide, plus `margin`), each drawn by
+    draw(fig, ax, panel); the spec's title above them."""
     panels = spec["panels"]
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 4.5), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(margin + width * len(panels), height), squeeze=False)
     for p, ax in zip(panels, axes[0]):
-        bars = draw_lines(ax, p["lines"], spec["x_label"], p["y_label"], spec.get("log_x"), spec.get("x_categories"),
-                          spec.get("interval"))
-        if any(line.get("label") for line in p["lines"]) or bars:
-            ax.legend(fontsize=8)
+        draw(fig, ax, p)
     if spec.get("title"):
         fig.suptitle(spec["title"])
     fig.tight_layout()
     return fig
+
+
+def build_lines(spec):
+    def draw(fig, ax, p):
+        bars = draw_lines(ax, p["lines"], spec["x_label"], p["y_label"], spec.get("log_x"), spec.get("x_categories"),
+                          spec.get("interval"))
+        if any(line.get("label") for line in p["lines"]) or bars:
+            ax.legend(fontsize=8)
+    return build_panels(spec, 6.5, 4.5, draw)
 
 
 def plot_lines(spec):
@@ -443,16 +451,11 @@ def plot_lines(spec):
 
 
 def build_heatmap(spec):
-    panels = spec["panels"]
-    fig, axes = plt.subplots(1, len(panels), figsize=(1.5 + 5.5 * len(panels), 4.8), squeeze=False)
-    for p, ax in zip(panels, axes[0]):
+    def draw(fig, ax, p):
         draw_heatmap(fig, ax, p["values"], spec["x_ticks"], spec["y_ticks"], spec["x_label"], spec["y_label"],
                      p["label"])
         ax.set_title(p["label"])
-    if spec.get("title"):
-        fig.suptitle(spec["title"])
-    fig.tight_layout()
-    return fig
+    return build_panels(spec, 5.5, 4.8, draw, margin=1.5)
 
 
 def plot_heatmap(spec):

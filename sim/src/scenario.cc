@@ -7,6 +7,7 @@
 #include <dlfcn.h>
 
 #include "refshape/io/input_error.h"
+#include "refshape/io/key_range_lister.h"
 #include "refshape/io/limits.h"
 #include "refshape/io/number_text.h"
 #include "refshape/io/yaml_archive.h"
@@ -125,52 +126,14 @@ Scenario LoadScenario(const fs::path& path, const std::vector<Override>& overrid
   return s;
 }
 
-namespace {
-
-// Visits the schema only to list its whole-number keys and their ranges (FindIntegerKey).
-class IntegerKeyLister {
- public:
-  IntegerKeyLister(std::string prefix, std::map<std::string, IntegerKey>* out)
-      : prefix_(std::move(prefix)), out_(out) {}
-  void Visit(const char* key, const double*, const io::Range& r) { Add(key, r); }
-  void Visit(const char* key, const int*, const io::Range& r) { Add(key, r); }
-  void Visit(const char* key, const std::uint64_t*, const io::Range& r) { Add(key, r); }
-  template <class V>
-    requires requires(const V& v) { v.size(); v[0] + 0.0; }
-  void Visit(const char*, const V*, const io::Range&) {}
-  template <class V>
-  void VisitPerAxis(const char*, const V*, const io::Range&) {}
-  template <class E>
-    requires std::is_enum_v<E>
-  void Visit(const char*, const E*, io::ChoiceNames<std::type_identity_t<E>>) {}
-  template <class T>
-    requires requires(T& t, IntegerKeyLister* a) { t.Serialize(a); }
-  void Visit(const char* key, T* config) {
-    IntegerKeyLister child(prefix_ + key + ".", out_);
-    config->Serialize(&child);
-  }
-  void VisitEither(const char*, const std::optional<double>*, const io::Range&, const char*,
-                   const std::optional<double>*, const io::Range&) {}
-  void VisitPath(const char*, const std::filesystem::path*, std::string_view) {}
-  template <class V>
-  void Require(bool, const char*, const V&, std::string_view, const std::string&) {}
-
- private:
-  void Add(const char* key, const io::Range& r) {
-    if (r.whole) (*out_)[prefix_ + key] = {static_cast<long>(r.lo), static_cast<long>(r.hi)};
-  }
-  std::string prefix_;
-  std::map<std::string, IntegerKey>* out_;
-};
-
-}  // namespace
-
 std::optional<IntegerKey> FindIntegerKey(const std::string& key_path) {
   static const std::map<std::string, IntegerKey> keys = [] {
+    // The whole-number keys of the schema and their ranges (key_range_lister.h).
     std::map<std::string, IntegerKey> out;
     Scenario s;
-    IntegerKeyLister lister("", &out);
-    s.Serialize(&lister);
+    io::ListKeyRanges(s, [&](const std::string& key, const io::Range& r, bool scalar) {
+      if (scalar && r.whole) out[key] = {static_cast<long>(r.lo), static_cast<long>(r.hi)};
+    });
     return out;
   }();
   const auto it = keys.find(key_path);

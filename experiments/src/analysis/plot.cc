@@ -20,6 +20,7 @@
 #include "refshape/io/atomic_file.h"
 #include "refshape/io/csv.h"
 #include "refshape/io/input_error.h"
+#include "refshape/io/key_range_lister.h"
 #include "refshape/io/output_path.h"
 #include "refshape/io/yaml_reader.h"
 #include "refshape/run_folder/manifest.h"
@@ -64,53 +65,16 @@ std::string AxisLabel(const std::string& name, const std::string& unit) {
   return unit.empty() || unit == "1" ? name : name + " [" + unit + "]";
 }
 
-// Visits the scenario schema only to list every number key with the unit its range declares
-// (config_archive.h): the units of a sweep's axes, from the one place each key is declared.
-class PlotKeyUnitLister {
- public:
-  PlotKeyUnitLister(std::string prefix, std::map<std::string, std::string>* out)
-      : prefix_(std::move(prefix)), out_(out) {}
-  void Visit(const char* key, const double*, const io::Range& r) { Add(key, r); }
-  void Visit(const char* key, const int*, const io::Range& r) { Add(key, r); }
-  void Visit(const char* key, const std::uint64_t*, const io::Range& r) { Add(key, r); }
-  template <class V>
-    requires requires(const V& v) { v.size(); v[0] + 0.0; }
-  void Visit(const char* key, const V*, const io::Range& r) { Add(key, r); }
-  template <class V>
-  void VisitPerAxis(const char* key, const V*, const io::Range& r) { Add(key, r); }
-  template <class E>
-    requires std::is_enum_v<E>
-  void Visit(const char*, const E*, io::ChoiceNames<std::type_identity_t<E>>) {}
-  template <class T>
-    requires requires(T& t, PlotKeyUnitLister* a) { t.Serialize(a); }
-  void Visit(const char* key, T* config) {
-    PlotKeyUnitLister child(prefix_ + key + ".", out_);
-    config->Serialize(&child);
-  }
-  void VisitEither(const char* k1, const std::optional<double>*, const io::Range& r1, const char* k2,
-                   const std::optional<double>*, const io::Range& r2) {
-    Add(k1, r1);
-    Add(k2, r2);
-  }
-  void VisitPath(const char*, const std::filesystem::path*, std::string_view) {}
-  template <class V>
-  void Require(bool, const char*, const V&, std::string_view, const std::string&) {}
-
- private:
-  void Add(const char* key, const io::Range& r) { (*out_)[prefix_ + key] = std::string(r.unit); }
-  std::string prefix_;
-  std::map<std::string, std::string>* out_;
-};
-
 // The unit of a scenario key as its range declares it ("m/s" for trajectory.contact_velocity,
 // "N*s/m" for strategy.shaper.k, "" for a dimensionless one or a key that is not a number), with
 // `*` written as the middle dot.
 std::string ScenarioKeyUnit(const std::string& key) {
   static const std::map<std::string, std::string> units = [] {
+    // Every number key with the unit its range declares (key_range_lister.h): the units of a
+    // sweep's axes, from the one place each key is declared.
     std::map<std::string, std::string> out;
     sim::Scenario s;
-    PlotKeyUnitLister lister("", &out);
-    s.Serialize(&lister);
+    io::ListKeyRanges(s, [&](const std::string& key, const io::Range& r, bool) { out[key] = std::string(r.unit); });
     return out;
   }();
   const auto it = units.find(key);
