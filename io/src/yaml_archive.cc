@@ -51,10 +51,17 @@ YAML::Node YamlReadArchive::ListNode(const char* key, std::size_t kept, const Li
 }
 
 void YamlReadArchive::Visit(const char* key, std::vector<std::string>* v, const ListRule& rule) {
-  const YAML::Node node = ListNode(key, v->size(), rule, "list of names");
+  const YAML::Node node = ListNode(key, v->size(), rule, rule.any_value ? "list" : "list of names");
   if (!node.IsDefined()) return;
   std::vector<std::string> out;
   for (std::size_t i = 0; i < node.size(); ++i) {
+    if (rule.any_value) {
+      if (!node[i].IsDefined() || node[i].IsNull())
+        throw InputError({map_.file(), NodeLine(node[i]) > 0 ? NodeLine(node[i]) : NodeLine(node)},
+                         "key '" + map_.KeyPath(key) + "'", "", "holds an empty value", std::string(rule.element));
+      out.push_back(NodeText(node[i]));
+      continue;
+    }
     if (!node[i].IsScalar())
       throw InputError(map_.Where(key), "key '" + map_.KeyPath(key) + "[" + std::to_string(i) + "]'",
                        NodeText(node[i]), "is not a name", std::string(rule.element));
@@ -85,6 +92,135 @@ void YamlReadArchive::Visit(const char* key, std::map<std::string, double>* v, c
   *v = std::move(out);
 }
 
+namespace {
+
+// The spot of `path` below `node` (SourceLines::find): a mapping's key is matched whole, the longest
+// one that the path starts with followed by '.', '[' or its end (a key may hold dots); a list entry
+// is `[i]`.
+SourceSpot SpotOf(const YAML::Node& key, const YAML::Node& value) {
+  SourceSpot spot;
+  spot.given = true;
+  spot.key_line = NodeLine(key);
+  spot.line = NodeLine(value) > 0 ? NodeLine(value) : spot.key_line;
+  spot.text = NodeText(value);
+  return spot;
+}
+
+SourceSpot SpotBelow(const YAML::Node& node, std::string_view path) {
+  if (node.IsMap()) {
+    SourceSpot best;
+    std::size_t best_size = 0;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      const std::string& k = it->first.Scalar();
+      if (path.size() < k.size() || path.compare(0, k.size(), k) != 0 || (best.given && k.size() <= best_size))
+        continue;
+      const std::string_view rest = path.substr(k.size());
+      SourceSpot spot;
+      if (rest.empty()) {
+        spot = SpotOf(it->first, it->second);
+      } else if (rest.front() == '.' || rest.front() == '[') {
+        spot = SpotBelow(it->second, rest.front() == '.' ? rest.substr(1) : rest);
+      }
+      if (spot.given) {
+        best = std::move(spot);
+        best_size = k.size();
+      }
+    }
+    return best;
+  }
+  if (node.IsSequence() && !path.empty() && path.front() == '[') {
+    const std::size_t close = path.find(']');
+    if (close == std::string_view::npos) return {};
+    const std::optional<long> i = ParseWholeNumber(path.substr(1, close - 1));
+    if (!i || *i < 0 || static_cast<std::size_t>(*i) >= node.size()) return {};
+    const YAML::Node entry = node[static_cast<std::size_t>(*i)];
+    std::string_view rest = path.substr(close + 1);
+    if (rest.empty()) return SpotOf(entry, entry);
+    if (rest.front() == '.') rest.remove_prefix(1);
+    return SpotBelow(entry, rest);
+  }
+  return {};
+}
+
+}  // namespace
+
+void YamlReadArchive::VisitLines(SourceLines* lines) {
+  const YAML::Node node = map_.node();
+  lines->line = NodeLine(node);
+  lines->find = [node](std::string_view path) { return SpotBelow(node, path); };
+}
+
+void YamlReadArchive::RequireGiven(const char* key, std::string_view allowed) {
+  if (!map_.Has(key))
+    throw InputError({map_.file(), NodeLine(map_.node())},
+                     "key '" + map_.KeyPath(key) + "' is missing; allowed: " + std::string(allowed));
+}
+
+namespace {
+
+// Each entry of the mapping `node` as (key, flow text); `path` names it in messages.
+OrderedMap<std::string> FlowEntries(const YamlMap& map, const YAML::Node& node, const std::string& path,
+                                    std::string_view allowed) {
+  OrderedMap<std::string> out;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = NodeText(it->first);
+    const std::string key_path = path.empty() ? name : path + "." + name;
+    if (!it->first.IsScalar())
+      throw InputError({map.file(), NodeLine(it->first)}, "key '" + path + "'", name, "is not a key path",
+                       std::string(allowed));
+    if (!it->second.IsDefined() || it->second.IsNull())
+      throw InputError({map.file(), NodeLine(it->first)}, "key '" + key_path + "'", "", "is empty",
+                       "a YAML value");
+    out.emplace_back(name, NodeText(it->second));
+  }
+  return out;
+}
+
+}  // namespace
+
+void YamlReadArchive::Visit(const char* key, OrderedMap<double>* v, const Range& r, std::string_view allowed) {
+  const YAML::Node node = MappingNode(key, allowed);
+  if (!node.IsDefined()) return;
+  OrderedMap<double> out;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = NodeText(it->first);
+    out.emplace_back(name, map_.NumberAt(it->second, map_.KeyPath(key) + "." + name, r));
+  }
+  *v = std::move(out);
+}
+
+void YamlReadArchive::Visit(const char* key, OrderedMap<std::vector<double>>* v, const Range& r,
+                            std::string_view allowed) {
+  const YAML::Node node = MappingNode(key, allowed);
+  if (!node.IsDefined()) return;
+  OrderedMap<std::vector<double>> out;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = NodeText(it->first);
+    const std::string path = map_.KeyPath(key) + "." + name;
+    if (!it->second.IsSequence())
+      throw InputError(map_.Loc(path, it->second), "key '" + path + "'", NodeText(it->second),
+                       "is not a list of numbers", "[a, b, ...], each " + r.Describe());
+    std::vector<double> list;
+    for (std::size_t i = 0; i < it->second.size(); ++i)
+      list.push_back(map_.NumberAt(it->second[i], path + "[" + std::to_string(i) + "]", r));
+    out.emplace_back(name, std::move(list));
+  }
+  *v = std::move(out);
+}
+
+void YamlReadArchive::Visit(const char* key, OrderedMap<std::string>* v, std::string_view allowed) {
+  const YAML::Node node = MappingNode(key, allowed);
+  if (node.IsDefined()) *v = FlowEntries(map_, node, map_.KeyPath(key), allowed);
+}
+
+void YamlReadArchive::VisitEntries(OrderedMap<std::string>* v, std::string_view allowed) {
+  const YAML::Node node = map_.node();
+  for (auto it = node.begin(); node.IsMap() && it != node.end(); ++it)
+    if (it->first.IsScalar()) map_.Has(it->first.Scalar());  // every key is an entry, none unknown
+  *v = node.IsMap() ? FlowEntries(map_, node, map_.path(), allowed) : OrderedMap<std::string>{};
+}
+
 std::string YamlReadArchive::ValueText(double v) { return NumberText(v); }
 
 std::string YamlReadArchive::ValueText(const Eigen::Vector3d& v) {
@@ -110,6 +246,12 @@ YAML::Node YamlWriteArchive::Sequence(const Eigen::Vector3d& v) {
   s.SetStyle(YAML::EmitterStyle::Flow);
   for (int i = 0; i < 3; ++i) s.push_back(v[i]);
   return s;
+}
+
+YAML::Node YamlWriteArchive::FlowMap(const OrderedMap<std::string>& v) {
+  YAML::Node map(YAML::NodeType::Map);
+  for (const auto& [name, text] : v) map[name] = YAML::Load(text);
+  return map;
 }
 
 Override ParseOverride(const std::string& argument) {

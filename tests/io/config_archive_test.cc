@@ -350,6 +350,86 @@ TEST_F(ContainerArchiveTest, WrittenTextKeepsOrderAndReadsBack) {
   EXPECT_EQ(back.extra->gain, 6.0);
 }
 
+// What the sweep and protocol readers need besides: ordered mappings of names to numbers and to
+// lists of numbers, of key paths to YAML values (a case's free keys), lists of any YAML value,
+// required keys, and where each key path is, for the checks across fields after the read.
+struct Overrides {
+  OrderedMap<std::string> set;
+  template <class Archive>
+  void Serialize(Archive* a) { a->VisitEntries(&set, "key paths with values"); }
+};
+struct Spec {
+  std::string base;
+  OrderedMap<double> where;
+  OrderedMap<std::vector<double>> band;
+  OrderedMap<std::string> set;
+  OrderedMap<Overrides> cases;
+  std::vector<std::string> values;
+  SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->RequireGiven("base", "a file");
+    a->Visit("base", &base);
+    a->Visit("where", &where, Range::Positive(), "{key: number}");
+    a->Visit("band", &band, Range::Any(), "{key: [numbers]}");
+    a->Visit("set", &set, "{key.path: value}");
+    a->Visit("cases", &cases);
+    a->Visit("values", &values, ListRule{.min_size = 1, .allowed = "[v, ...]", .element = "YAML values", .any_value = true});
+  }
+};
+
+TEST_F(ConfigArchiveTest, OrderedNumbersFreeKeysAnyValuesRequiredKeysAndTheirLines) {
+  Spec s;
+  LoadYamlConfig(Write("base: b.yaml\nwhere: {z.k: 2, a: 1}\nband:\n  x.y: [1, 2]\nset: {a.b: [1, 2], c: x}\n"
+                       "cases:\n  one.1:\n    k: 5\n  two: {m: {n: 1}}\nvalues: [1, [2, 3], x]\n"),
+                 {}, &s);
+  EXPECT_EQ(s.where, (OrderedMap<double>{{"z.k", 2.0}, {"a", 1.0}}));  // in the order written
+  EXPECT_EQ(s.band, (OrderedMap<std::vector<double>>{{"x.y", {1.0, 2.0}}}));
+  EXPECT_EQ(s.set, (OrderedMap<std::string>{{"a.b", "[1, 2]"}, {"c", "x"}}));
+  ASSERT_EQ(s.cases.size(), 2u);
+  EXPECT_EQ(s.cases[0].first, "one.1");
+  EXPECT_EQ(s.cases[1].second.set, (OrderedMap<std::string>{{"m", "{n: 1}"}}));
+  EXPECT_EQ(s.values, (std::vector<std::string>{"1", "[2, 3]", "x"}));
+  // Lines: of a value, of a key, of a list entry, through keys that hold dots; the mapping's own
+  // line for a key not given.
+  EXPECT_EQ(s.lines.line, 1);
+  EXPECT_EQ(s.lines.Of("band.x.y[1]"), 4);
+  EXPECT_EQ(s.lines.KeyOf("band.x.y"), 4);
+  EXPECT_EQ(s.lines.KeyOf("cases.one.1"), 7);
+  EXPECT_EQ(s.lines.Of("cases.one.1.k"), 8);
+  EXPECT_EQ(s.lines.Text("cases.two"), "{m: {n: 1}}");
+  EXPECT_TRUE(s.lines.Given("where.z.k"));
+  EXPECT_FALSE(s.lines.Given("where.z"));
+  EXPECT_EQ(s.lines.Of("nothere"), 1);
+  // Written back: the same text reads to the same struct.
+  const std::string text = WriteYamlConfig(s);
+  Spec back;
+  LoadYamlConfig(Write(text), {}, &back);
+  EXPECT_EQ(WriteYamlConfig(back), text);
+  // Each kind's errors: one line with the file, line, key path, value and what is allowed.
+  auto error = [&](const std::string& t) {
+    return ConfigErrorOf([&] {
+      Spec x;
+      LoadYamlConfig(Write(t), {}, &x);
+    });
+  };
+  const std::string f = (dir_ / "toy.yaml").string();
+  EXPECT_EQ(error("where: {a: 1}\n"), f + ":1: key 'base' is missing; allowed: a file");
+  EXPECT_EQ(error("base: b\nwhere: {a: 0}\n"), f + ":2: key 'where.a': value '0' is out of range; allowed: a finite number > 0");
+  EXPECT_EQ(error("base: b\nband: {a: 3}\n"),
+            f + ":2: key 'band.a': value '3' is not a list of numbers; allowed: [a, b, ...], each a finite number");
+  EXPECT_EQ(error("base: b\nset: {a: }\n"), f + ":2: key 'set.a': value '' is empty; allowed: a YAML value");
+  EXPECT_EQ(error("base: b\nset: [a]\n"), f + ":2: key 'set': value '[a]' is not a mapping; allowed: {key.path: value}");
+  EXPECT_EQ(error("base: b\ncases: {c: {k: }}\n"), f + ":2: key 'cases.c.k': value '' is empty; allowed: a YAML value");
+  EXPECT_EQ(error("base: b\nvalues: [1, ~]\n"), f + ":2: key 'values': value '' holds an empty value; allowed: YAML values");
+  EXPECT_EQ(error("base: b\nvalues: []\n"), f + ":2: key 'values': value '[]' is not a non-empty list; allowed: [v, ...]");
+  // Validated in code: the same ranges.
+  Spec bad = s;
+  bad.where[1].second = -1;
+  EXPECT_EQ(ValidateConfig(bad), "where.a = -1 is out of range: must be a finite number > 0");
+}
+
 }  // namespace
 }  // namespace refshape::io
 

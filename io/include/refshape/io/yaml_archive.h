@@ -108,6 +108,20 @@ class YamlReadArchive {
     if (!v->has_value()) v->emplace();
     ReadNested(map_.Child(key), &**v);
   }
+  // A mapping of names to numbers, or to lists of numbers, in the order written (key.name,
+  // key.name[i]). A null value is an empty mapping.
+  void Visit(const char* key, OrderedMap<double>* v, const Range& r, std::string_view allowed);
+  void Visit(const char* key, OrderedMap<std::vector<double>>* v, const Range& r, std::string_view allowed);
+  // A mapping of key paths to YAML values (a null value is an empty mapping): each value, which may
+  // not be empty, kept as its flow text in file order. The key paths are the caller's to check.
+  void Visit(const char* key, OrderedMap<std::string>* v, std::string_view allowed);
+  // The same for every key of this mapping (its keys are free); absent or null: no entries.
+  void VisitEntries(OrderedMap<std::string>* v, std::string_view allowed);
+  // Throws "key 'K' is missing; allowed: <allowed>" at this mapping's line when `key` is not given
+  // (the form of every missing key: YamlMap::RequiredNumber's).
+  void RequireGiven(const char* key, std::string_view allowed);
+  // This mapping's line and a look-up of the lines below it (SourceLines).
+  void VisitLines(SourceLines* lines);
   // Checked once this mapping has been read (after its unknown keys): reported at `key`.
   template <class V>
   void Require(bool condition, const char* key, const V& value, std::string_view problem,
@@ -222,6 +236,20 @@ class YamlWriteArchive {
   void Visit(const char* key, std::optional<T>* v) {
     if (v->has_value()) node_[key] = Of(&**v);
   }
+  void Visit(const char* key, OrderedMap<double>* v, const Range&, std::string_view) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& [name, x] : *v) map[name] = x;
+    node_[key] = map;
+  }
+  void Visit(const char* key, OrderedMap<std::vector<double>>* v, const Range&, std::string_view) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& [name, x] : *v) map[name] = FlowList(x);
+    node_[key] = map;
+  }
+  void Visit(const char* key, OrderedMap<std::string>* v, std::string_view) { node_[key] = FlowMap(*v); }
+  void VisitEntries(OrderedMap<std::string>* v, std::string_view) { node_ = FlowMap(*v); }
+  void RequireGiven(const char*, std::string_view) {}
+  void VisitLines(SourceLines*) {}
   template <class V>
   void Require(bool, const char*, const V&, std::string_view, const std::string&) {}
 
@@ -229,6 +257,7 @@ class YamlWriteArchive {
 
  private:
   static YAML::Node Sequence(const Eigen::Vector3d& v);
+  static YAML::Node FlowMap(const OrderedMap<std::string>& v);  // each value parsed back from its text
   template <class T>
   static YAML::Node Of(T* config) {
     YamlWriteArchive child;
@@ -288,6 +317,9 @@ class ExclusiveKeysArchive {
     partners_[prefix_ + key2] = key1;
   }
   void VisitPath(const char*, std::filesystem::path*, std::string_view) {}
+  void VisitEntries(OrderedMap<std::string>*, std::string_view) {}
+  void RequireGiven(const char*, std::string_view) {}
+  void VisitLines(SourceLines*) {}
   template <class V>
   void Require(bool, const char*, const V&, std::string_view, const std::string&) {}
 

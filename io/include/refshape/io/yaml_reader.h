@@ -80,6 +80,7 @@ class YamlMap {
   void Finish() const;
 
   const std::string& file() const { return file_; }
+  const YAML::Node& node() const { return node_; }
   const std::string& path() const { return path_; }
 
   // Checks one scalar node as a number in range; `key_path` for messages.

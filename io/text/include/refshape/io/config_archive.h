@@ -29,13 +29,25 @@
 //   VisitPath(key, path*, allowed)        a file, relative to the file that names it
 //   Visit(key, string*)  Visit(key, bool*)  a text value; true or false
 //   Visit(key, vector<double>*, Range)    a list of numbers, each in range
-//   Visit(key, vector<string>*, ListRule) a list of names (ListRule: its least length and description)
+//   Visit(key, vector<string>*, ListRule) a list of names (ListRule: its least length and description;
+//                                         any_value: of YAML values, each as its flow text)
 //   Visit(key, vector<Config>*, ListRule) a list of mappings, each read by Config::Serialize (key[i])
 //   Visit(key, map<string, double>*, Range, allowed)
 //                                         a mapping of names to numbers (key.name), each in range
 //   Visit(key, map<string, Config>*)      a mapping of names to configs (key.name); sorted by name
 //   Visit(key, OrderedMap<Config>*)       the same, in the order written (when order matters)
 //   Visit(key, optional<Config>*)         an optional section: absent stays empty, written if present
+//   Visit(key, OrderedMap<double>*, Range, allowed)
+//   Visit(key, OrderedMap<vector<double>>*, Range, allowed)
+//                                         the same, in the order written; to lists of numbers
+//   Visit(key, OrderedMap<string>*, allowed)
+//                                         a mapping of key paths to YAML values, each kept as its
+//                                         flow text (a sweep's `set`: overrides as `--set` takes them)
+//   VisitEntries(OrderedMap<string>*, allowed)
+//                                         the same for this whole mapping (its keys are free: a case)
+//   RequireGiven(key, allowed)            the key must be given (a field without a default)
+//   VisitLines(SourceLines*)              where this mapping and the keys below it are in the file,
+//                                         for the checks across fields made after reading
 //   Require(ok, key, value, problem, allowed)
 //                                         a check across fields, reported at `key`
 // A list or mapping given in a file replaces the whole default; absent, the default is kept.
@@ -44,6 +56,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -64,11 +77,40 @@ struct ListRule {
   std::size_t min_size = 0;
   std::string_view allowed;
   std::string_view element = "a name";
+  // Each entry any YAML value but null (a number, a name, a list), kept as its flow text: e.g. a
+  // sweep axis' values.
+  bool any_value = false;
 };
 
 // A mapping of names to configs kept in the order the file gives them.
 template <class T>
 using OrderedMap = std::vector<std::pair<std::string, T>>;
+
+// Where a config read from a file is (VisitLines): the line of its mapping and a look-up of the key
+// paths below it, for the messages of the checks across fields that run after the whole file is
+// read. Key paths are relative to the mapping: "sweep", "values[2]", "cases.a.strategy.type" (a key
+// holding dots is matched whole). 1-based lines; 0 for a config not read from a file.
+struct SourceSpot {
+  bool given = false;
+  int line = 0;      // of the value (of its key when the value has no line: a null)
+  int key_line = 0;  // of the key (a list entry: of the entry)
+  std::string text;  // the value as written (a collection in flow style)
+};
+struct SourceLines {
+  int line = 0;  // the mapping's own line
+  std::function<SourceSpot(std::string_view)> find;  // set by the reading archive
+
+  SourceSpot At(std::string_view key_path) const { return find ? find(key_path) : SourceSpot{}; }
+  // The line of `key_path`'s value; the mapping's line when the key is not given.
+  int Of(std::string_view key_path) const { return Or(At(key_path).line); }
+  // The line where `key_path` is written, else the mapping's line.
+  int KeyOf(std::string_view key_path) const { return Or(At(key_path).key_line); }
+  bool Given(std::string_view key_path) const { return At(key_path).given; }
+  std::string Text(std::string_view key_path) const { return At(key_path).text; }
+
+ private:
+  int Or(int l) const { return l > 0 ? l : line; }
+};
 
 // Checks a config against its declared ranges; remembers the first failure as one sentence naming
 // the key path, the value and the range, e.g. "shaper.k[1] = -2 is out of range: must be a finite
@@ -160,6 +202,21 @@ class ValidateArchive {
   void Visit(const char* key, std::optional<T>* v) {
     if (ok() && v->has_value()) Child(Path(key) + ".", &**v);
   }
+  void Visit(const char* key, const OrderedMap<double>* v, const Range& r, std::string_view) {
+    for (const auto& [name, x] : *v)
+      if (ok() && !r.Contains(x)) Fail(Path(key) + "." + name, NumberText(x), "is out of range", r.Describe());
+  }
+  void Visit(const char* key, const OrderedMap<std::vector<double>>* v, const Range& r, std::string_view) {
+    for (const auto& [name, list] : *v)
+      for (std::size_t i = 0; ok() && i < list.size(); ++i)
+        if (!r.Contains(list[i]))
+          Fail(Path(key) + "." + name + "[" + std::to_string(i) + "]", NumberText(list[i]), "is out of range",
+               r.Describe());
+  }
+  void Visit(const char*, const OrderedMap<std::string>*, std::string_view) {}
+  void VisitEntries(const OrderedMap<std::string>*, std::string_view) {}
+  void RequireGiven(const char*, std::string_view) {}  // a config built in code has every field
+  void VisitLines(const SourceLines*) {}
   template <class V>
   void Require(bool condition, const char* key, const V& value, std::string_view problem,
                const std::string& allowed) {
