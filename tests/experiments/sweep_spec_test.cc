@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "refshape/io/input_error.h"
+#include "refshape/io/yaml_archive.h"
 #include "sweep_test_util.h"
 
 namespace refshape::experiments {
@@ -240,7 +241,7 @@ TEST_F(SweepSpecTest, BadRangesAreRejectedWithTheirKey) {
   EXPECT_NE(
       ErrorOf(dir, head + "{from: 1, to: 10, count: 1}\n").find("'axes[0].range.count': value '1'"),
       std::string::npos);
-  EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 10}\n").find("'axes[0].range.count' is missing"),
+  EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 10}\n").find("key 'axes[0].range.count' is missing; allowed: a whole number in [2, 1000000]"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir, head + "{from: 1, to: 1, count: 3}\n").find("equals 'from'"),
             std::string::npos);
@@ -531,8 +532,7 @@ TEST_F(SweepSpecTest, BadCasesAndReplicatesAreRefusedNamingTheLineKeyValueAndWha
             f + ":2: key 'cases': value '{}' is empty; allowed: a mapping of case names to "
                 "overrides, e.g. {stop: {strategy.type: stop}}");
   EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\ncases:\n  a: stop\n"),
-            f + ":3: key 'cases.a': value 'stop' is not a mapping; allowed: key paths with values, "
-                "e.g. {strategy.type: shaper, strategy.shaper.k: 20}");
+            f + ":3: key 'cases.a': value 'stop' is not a mapping; allowed: a mapping of keys to values");
   // Duplicate case names (the YAML reader names both lines).
   const std::string dup = ErrorOf(
       dir_, "base: base.yaml\ncases:\n  a: {strategy.type: stop}\n  a: {strategy.type: none}\n");
@@ -570,7 +570,7 @@ TEST_F(SweepSpecTest, BadCasesAndReplicatesAreRefusedNamingTheLineKeyValueAndWha
             f + ":3: key 'replicates': value '3' takes the seed past 2147483647 (the base seed is "
                 "2147483646); allowed: at most 2 replicates, or a smaller base seed");
   // Neither cases nor axes.
-  EXPECT_NE(ErrorOf(dir_, "base: base.yaml\nreplicates: 2\n").find("key 'axes': value '' is missing"),
+  EXPECT_NE(ErrorOf(dir_, "base: base.yaml\nreplicates: 2\n").find("key 'axes' is missing; allowed: a list of {key: PATH"),
             std::string::npos);
 }
 
@@ -634,6 +634,93 @@ TEST(ShippedPaperSweeps, KeepThePapersPointInsideAndTheCalibrationInsideItsSourc
   for (const sim::Override& o : cal.set)
     at_0_1 |= o.path == "trajectory.contact_velocity" && o.value == "0.1";
   EXPECT_TRUE(at_0_1);
+}
+
+}  // namespace
+}  // namespace refshape::experiments
+
+namespace refshape::experiments {
+namespace {
+
+// The sweep file is read by SweepFile::Serialize (io's archive): an unknown key anywhere, a wrong
+// type, a value out of range and a missing required key are each one line naming the file, the
+// line, the key path, the value and what is allowed, before any check across fields runs.
+TEST_F(SweepSpecTest, TheArchiveNamesUnknownKeysWrongTypesAndMissingKeysAtTheirLines) {
+  const std::string f = (dir_ / "s.yaml").string();
+  // An unknown key inside an axis and inside a range (flow and block style).
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\naxes:\n  - {key: seed, values: [1], vals: [2]}\n"),
+            f + ":3: key 'axes[0].vals' is not a known key; allowed: one of key, values, range");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\naxes:\n  - key: strategy.shaper.k\n    range:\n      from: 1\n"
+                          "      to: 2\n      count: 2\n      step: 1\n"),
+            f + ":8: key 'axes[0].range.step' is not a known key; allowed: one of scale, from, to, count");
+  // Wrong types: a text for a number, a list for a number, a number for a mapping, a mapping for a list.
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\nruns_limit: many\naxes:\n  - {key: seed, values: [1]}\n"),
+            f + ":2: key 'runs_limit': value 'many' is not a whole number; allowed: a whole number in [1, 100000000]");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\ntimeout: [1]\naxes:\n  - {key: seed, values: [1]}\n"),
+            f + ":2: key 'timeout': value '[1]' is not a number; allowed: a finite number >= 0 (s)");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\nset: 3\naxes:\n  - {key: seed, values: [1]}\n"),
+            f + ":2: key 'set': value '3' is not a mapping; allowed: key paths with values, e.g. {record.pose_rate: 0}");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\naxes: {key: seed}\n"),
+            f + ":2: key 'axes': value '{key: seed}' is not a list; allowed: a list of {key: PATH, values: [...]} or "
+                "{key: PATH, range: {...}} (optional only when there are cases)");
+  EXPECT_EQ(ErrorOf(dir_, "base: [a.yaml]\naxes:\n  - {key: seed, values: [1]}\n"),
+            f + ":1: key 'base': value '[a.yaml]' is not a string; allowed: a single text value");
+  // A null value in `set`, in a case, in an axis' values.
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\nset:\n  record.pose_rate:\naxes:\n  - {key: seed, values: [1]}\n"),
+            f + ":3: key 'set.record.pose_rate': value '' is empty; allowed: a YAML value");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\ncases:\n  a: {strategy.type: }\n"),
+            f + ":3: key 'cases.a.strategy.type': value '' is empty; allowed: a YAML value");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\naxes:\n  - key: seed\n    values: [1, null]\n"),
+            f + ":4: key 'axes[0].values': value '' holds an empty value; allowed: YAML values (numbers, names, lists)");
+  // Missing required keys: an axis' key, a range's end.
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\naxes:\n  - {values: [1]}\n"),
+            f + ":3: key 'axes[0].key' is missing; allowed: a scenario key path");
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\naxes:\n  - {key: strategy.shaper.k, range: {from: 1, count: 3}}\n"),
+            f + ":3: key 'axes[0].range.to' is missing; allowed: a finite number");
+  // A key path in a case that `--set` would not take, at the line of its key.
+  EXPECT_EQ(ErrorOf(dir_, "base: base.yaml\ncases:\n  a:\n    strategy..type: stop\n"),
+            f + ":4: key 'cases.a': value 'strategy..type' is not a key path; allowed: a scenario key path such as "
+                "strategy.shaper.k (letters, digits, '_', '.')");
+}
+
+// The file struct is the one description of the format: what it reads is what it writes back (an
+// axis with a range aside: the writer writes every field, and `values` and `range` exclude each
+// other by being given).
+TEST_F(SweepSpecTest, TheSweepFileStructRoundTripsThroughItsSerialize) {
+  WriteText(dir_ / "base.yaml", testing::kBaseScenario);
+  WriteText(dir_ / "s.yaml",
+            "base: base.yaml\nmode: zip\nruns_limit: 50\ntimeout: 2.5\nset: {record.pose_rate: 0}\n"
+            "replicates: 2\ncases:\n  a: {strategy.type: stop}\n"
+            "axes:\n  - {key: strategy.shaper.k, values: [5, 10]}\n"
+            "  - {key: trajectory.contact_velocity, range: {from: 0.1, to: 0.2, count: 2, scale: log}}\n");
+  const SweepSpec ranged = LoadSweepSpec(dir_ / "s.yaml");
+  EXPECT_EQ(ranged.axes[1].values, (std::vector<std::string>{"0.1", "0.2"}));
+  SweepFile f;
+  io::LoadYamlConfig(dir_ / "s.yaml", {}, &f);
+  EXPECT_EQ(f.mode, SweepMode::kZip);
+  EXPECT_EQ(f.runs_limit, 50);
+  EXPECT_EQ(f.timeout, 2.5);
+  ASSERT_EQ(f.set.size(), 1u);
+  EXPECT_EQ(f.set[0], (std::pair<std::string, std::string>{"record.pose_rate", "0"}));
+  ASSERT_EQ(f.cases.size(), 1u);
+  EXPECT_EQ(f.cases[0].second.set[0].second, "stop");
+  ASSERT_EQ(f.axes.size(), 2u);
+  EXPECT_EQ(f.axes[0].values, (std::vector<std::string>{"5", "10"}));
+  ASSERT_TRUE(f.axes[1].range.has_value());
+  EXPECT_EQ(f.axes[1].range->scale, RangeScale::kLog);
+  EXPECT_EQ(f.axes[1].lines.line, 11);
+  EXPECT_EQ(f.axes[1].lines.Of("range.count"), 11);
+  // Written back and read again: the same file struct.
+  f.axes[1].range.reset();
+  f.axes[1].values = {"0.1", "0.2"};
+  WriteText(dir_ / "t.yaml", io::WriteYamlConfig(f));
+  SweepFile g;
+  io::LoadYamlConfig(dir_ / "t.yaml", {}, &g);
+  EXPECT_EQ(io::WriteYamlConfig(g), io::WriteYamlConfig(f));
+  const SweepSpec a = CheckSweepFile(f, dir_ / "s.yaml"), b = CheckSweepFile(g, dir_ / "s.yaml");
+  EXPECT_EQ(CountPoints(a), CountPoints(b));
+  EXPECT_EQ(a.axes[1].values, ranged.axes[1].values);
+  EXPECT_EQ(b.axes[1].values, ranged.axes[1].values);
 }
 
 }  // namespace

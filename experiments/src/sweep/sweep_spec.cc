@@ -3,56 +3,26 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <optional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <utility>
 
+#include "refshape/experiments/names.h"
 #include "refshape/io/input_error.h"
+#include "refshape/io/number_text.h"
+#include "refshape/io/yaml_archive.h"
 #include "refshape/io/yaml_reader.h"
 
 namespace refshape::experiments {
 namespace fs = std::filesystem;
 using io::InputError;
 using io::InputLocation;
-using io::NodeLine;
-using io::NodeText;
-using io::YamlMap;
 
 namespace {
-
-constexpr int kMaxRangeCount = 1000000;
-
-// Checks a key path as `--set` would (letters, digits, '_' and '.'), naming the sweep file line.
-void CheckKeyPath(const std::string& key, const InputLocation& where, const std::string& what) {
-  bool ok = !key.empty() && key.front() != '.' && key.back() != '.' &&
-            key.find("..") == std::string::npos;
-  for (char c : key)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.')) ok = false;
-  if (!ok)
-    throw InputError(where, what, key, "is not a key path",
-                     "a scenario key path such as strategy.shaper.k (letters, digits, '_', '.')");
-}
-
-// The shortest text that reads back as exactly `v` (0.1, not 0.10000000000000001).
-std::string ShortestText(double v) {
-  char buf[40];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-// The text of a whole-number value of an integer key: digits, never "1e+05" (which the shortest
-// form gives for 100000, and which the scenario's whole-number reader refuses).
-std::string WholeText(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.0f", v);
-  return buf;
-}
 
 // For an integer key (sim::FindIntegerKey) the values of a range must be whole numbers. A linear
 // range's arithmetic is exact for whole ends (below 2^53), so a value lands on a whole number
@@ -60,23 +30,11 @@ std::string WholeText(double v) {
 // whole number is taken as that number. Anything else is refused, naming the axis and the value.
 constexpr double kWholeUlps = 4.0;
 
-std::vector<std::string> ReadRange(YamlMap& r, const std::string& file, const std::string& axis_key,
-                                   const std::string& axis_path) {
-  const std::string scale = r.Choice("scale", "linear", {"linear", "log"});
-  const bool log_scale = scale == "log";
-  const io::Range any = log_scale ? io::Range::Positive() : io::Range::Any();
-  const double from = r.RequiredNumber("from", any);
-  const double to = r.RequiredNumber("to", any);
-  const int count = r.Integer("count", 0, 2, kMaxRangeCount);
-  if (!r.Has("count"))
-    throw InputError({file, r.LineOf("from")}, "key '" + r.KeyPath("count") +
-                                                   "' is missing; allowed: a whole number in [2, " +
-                                                   std::to_string(kMaxRangeCount) + "]");
-  if (from == to)
-    throw InputError(r.Where("to"), "key '" + r.KeyPath("to") + "'", io::FormatNumber(to),
-                     "equals 'from'", "a different end value (use `values: [x]` for one value)");
-  r.Finish();
-  const std::vector<double> values = RangeValues(from, to, count, log_scale);
+// The values of an axis' range as the texts the runs are given; `at` the line of its `from`.
+std::vector<std::string> RangeTexts(const SweepRangeFile& r, const InputLocation& at, const std::string& axis_key,
+                                    const std::string& axis_path) {
+  const bool log_scale = r.scale == RangeScale::kLog;
+  const std::vector<double> values = RangeValues(r.from, r.to, r.count, log_scale);
   const std::optional<sim::IntegerKey> integer = sim::FindIntegerKey(axis_key);
   std::vector<std::string> out;
   out.reserve(values.size());
@@ -86,90 +44,110 @@ std::vector<std::string> ReadRange(YamlMap& r, const std::string& file, const st
       const double whole = std::round(v);
       const double ulp = std::nextafter(std::abs(whole), HUGE_VAL) - std::abs(whole);
       if (v != whole && !(log_scale && std::abs(v - whole) <= kWholeUlps * ulp))
-        throw InputError({file, r.LineOf("from")},
-                         "axis '" + axis_key + "' (" + axis_path + ".range): value " +
-                             std::to_string(j) + " of " + std::to_string(count) + " is " +
-                             ShortestText(v) + ", not a whole number, but '" + axis_key +
-                             "' takes whole numbers; allowed: a range that lands on whole numbers "
-                             "(linear: whole from and to, and (to - from) / (count - 1) whole), or "
-                             "a list of values");
+        throw InputError(at, "axis '" + axis_key + "' (" + axis_path + ".range): value " + std::to_string(j) +
+                                 " of " + std::to_string(r.count) + " is " + io::NumberText(v) +
+                                 ", not a whole number, but '" + axis_key +
+                                 "' takes whole numbers; allowed: a range that lands on whole numbers "
+                                 "(linear: whole from and to, and (to - from) / (count - 1) whole), or "
+                                 "a list of values");
       v = whole;
     }
-    out.push_back(integer && std::abs(v) < 0x1p53 ? WholeText(v) : ShortestText(v));
+    out.push_back(integer && std::abs(v) < 0x1p53 ? WholeNumberText(v) : io::NumberText(v));
   }
   return out;
 }
 
-// A listed value (or `set` value) for an integer key must be a whole number as `refshape run
-// --set` reads one: refused here, at its line, before any point is resolved.
-void CheckWholeValue(const std::string& key, const YAML::Node& value, const InputLocation& where,
+// A listed value (or `set` or case value, `text` as written) for an integer key must be a whole
+// number as `refshape run --set` reads one: refused here, at its line, before any point is resolved.
+void CheckWholeValue(const std::string& key, const std::string& text, const InputLocation& where,
                      const std::string& what) {
   const std::optional<sim::IntegerKey> integer = sim::FindIntegerKey(key);
-  if (!integer) return;
-  if (!value.IsScalar() || !io::ParseWholeNumber(value.Scalar()))
-    throw InputError(where, what, NodeText(value), "is not a whole number",
-                     "a whole number in [" + std::to_string(integer->lo) + ", " +
-                         std::to_string(integer->hi) + "] ('" + key + "' takes whole numbers)");
+  if (!integer || io::ParseWholeNumber(text)) return;
+  throw InputError(where, what, text, "is not a whole number",
+                   "a whole number in [" + std::to_string(integer->lo) + ", " + std::to_string(integer->hi) +
+                       "] ('" + key + "' takes whole numbers)");
 }
 
 // Case names go into summary.csv and messages: kept to a plain identifier.
-bool IsCaseName(const std::string& n) {
-  if (n.empty() || n.size() > 64) return false;
-  for (char c : n)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-      return false;
-  return true;
-}
+constexpr std::size_t kMaxCaseName = 64;
 
-// `cases: {NAME: {KEY: VALUE, ...}, ...}`. Duplicate names (and duplicate keys in a case) are
-// refused by the YAML reader (io::LoadYamlFile), naming both lines.
-void ReadCases(const YAML::Node& cases, const std::string& file, const std::set<std::string>& set_keys,
-               SweepSpec& s, std::map<std::string, std::pair<std::string, int>>& case_keys) {
-  const std::string allowed_map =
-      "a mapping of case names to overrides, e.g. {stop: {strategy.type: stop}}";
-  if (!cases.IsMap())
-    throw InputError({file, NodeLine(cases)}, "key 'cases'", NodeText(cases), "is not a mapping",
-                     allowed_map);
-  if (cases.size() == 0)
-    throw InputError({file, NodeLine(cases)}, "key 'cases'", NodeText(cases), "is empty",
-                     allowed_map);
-  for (auto it = cases.begin(); it != cases.end(); ++it) {
+// `cases: {NAME: {KEY: VALUE, ...}, ...}`, after `set` (whose keys they may not set again) and
+// before the axes (which may not vary a key a case fixes). Duplicate names (and duplicate keys in a
+// case) are refused by the YAML reader (io::LoadYamlFile), naming both lines.
+void CheckCases(const SweepFile& f, const std::string& file, const std::set<std::string>& set_keys, SweepSpec& s,
+                std::map<std::string, std::pair<std::string, int>>& case_keys) {
+  if (!f.lines.Given("cases")) return;
+  if (f.cases.empty())
+    throw InputError({file, f.lines.Of("cases")}, "key 'cases'", f.lines.Text("cases"), "is empty",
+                     "a mapping of case names to overrides, e.g. {stop: {strategy.type: stop}}");
+  for (const auto& [name, body] : f.cases) {
     SweepCase c;
-    c.name = it->first.Scalar();
-    c.line = NodeLine(it->first);
-    const InputLocation where{file, c.line};
-    if (!IsCaseName(c.name))
-      throw InputError(where, "key 'cases'", c.name, "is not a case name",
+    c.name = name;
+    const std::string path = "cases." + name;
+    c.line = f.lines.KeyOf(path);
+    if (!IsPlainName(c.name, "-.", kMaxCaseName))
+      throw InputError({file, c.line}, "key 'cases'", c.name, "is not a case name",
                        "1 to 64 letters, digits, '_', '-' or '.'");
-    const std::string what = "key 'cases." + c.name + "'";
-    const YAML::Node o = it->second;
-    if (!o.IsDefined() || o.IsNull() || (o.IsMap() && o.size() == 0))
-      throw InputError(where, what, NodeText(o), "is empty",
+    if (body.set.empty())
+      throw InputError({file, c.line}, "key '" + path + "'", f.lines.Text(path), "is empty",
                        "at least one override, e.g. {strategy.type: stop}");
-    if (!o.IsMap())
-      throw InputError({file, NodeLine(o)}, what, NodeText(o), "is not a mapping",
-                       "key paths with values, e.g. {strategy.type: shaper, strategy.shaper.k: 20}");
-    for (auto kv = o.begin(); kv != o.end(); ++kv) {
-      const std::string key = kv->first.Scalar();
-      const InputLocation at{file, NodeLine(kv->first)};
-      const std::string entry = "key 'cases." + c.name + "." + key + "'";
-      CheckKeyPath(key, at, what);
+    for (const auto& [key, value] : body.set) {
+      const InputLocation at{file, f.lines.KeyOf(path + "." + key)};
+      const std::string entry = "key '" + path + "." + key + "'";
+      CheckKeyPath(key, at, "key '" + path + "'");
       if (set_keys.count(key))
-        throw InputError(at, entry, NodeText(kv->second), "sets a key that 'set' sets too",
-                         "a key of 'set' or of the cases, not both");
+        throw InputError(at, entry, value, "sets a key that 'set' sets too", "a key of 'set' or of the cases, not both");
       if (key == "seed" && s.replicates > 1)
-        throw InputError(at, entry, NodeText(kv->second),
-                         "sets the seed while replicates derives it",
+        throw InputError(at, entry, value, "sets the seed while replicates derives it",
                          "replicates: 1, or no seed in the cases (set it in 'set')");
-      if (!kv->second.IsDefined() || kv->second.IsNull())
-        throw InputError(at, entry, "", "is empty", "a YAML value");
-      CheckWholeValue(key, kv->second, {file, NodeLine(kv->second)}, entry);
-      c.overrides.push_back({key, NodeText(kv->second)});
+      CheckWholeValue(key, value, {file, f.lines.Of(path + "." + key)}, entry);
+      c.overrides.push_back({key, value});
       c.lines.push_back(at.line);
       case_keys.try_emplace(key, c.name, at.line);
     }
     s.cases.push_back(std::move(c));
   }
+}
+
+// One axis: its key once across `set`, the cases and the other axes; exactly one of its values
+// and range; whole numbers for an integer key.
+SweepAxis CheckSweepAxis(const SweepAxisFile& ax, std::size_t a, const std::string& file, const SweepSpec& s,
+                    std::set<std::string>& keys, const std::map<std::string, std::pair<std::string, int>>& case_keys) {
+  const std::string path = "axes[" + std::to_string(a) + "]";
+  SweepAxis axis;
+  axis.line = ax.lines.line;
+  axis.key = ax.key;
+  const InputLocation at_key{file, ax.lines.Of("key")};
+  const std::string what = "key '" + path + ".key'";
+  if (axis.key.empty()) throw InputError({file, axis.line}, what, "", "is empty", "a scenario key path");
+  CheckKeyPath(axis.key, at_key, what);
+  if (!keys.insert(axis.key).second)
+    throw InputError(at_key, what, axis.key, "is already set by another axis or by 'set'", "each key path once");
+  if (const auto c = case_keys.find(axis.key); c != case_keys.end())
+    throw InputError(at_key, what, axis.key,
+                     "is also set by case '" + c->second.first + "' (line " + std::to_string(c->second.second) + ")",
+                     "a key no case sets (a case's keys are fixed for its points: vary them with more cases)");
+  if (axis.key == "seed" && s.replicates > 1)
+    throw InputError(at_key, what, axis.key,
+                     "is an axis while replicates = " + std::to_string(s.replicates) + " derives the seed",
+                     "replicates: 1 with a seed axis, or replicates without one");
+  // Given: in the file (even empty), or, for a struct built in code, holding values.
+  const bool has_values = ax.lines.Given("values") || !ax.values.empty();
+  if (has_values == ax.range.has_value())
+    throw InputError({file, axis.line},
+                     "axis '" + axis.key + "' (" + path + ") must have exactly one of 'values' and 'range'");
+  if (ax.range) {
+    axis.values = RangeTexts(*ax.range, {file, ax.lines.Of("range.from")}, axis.key, path);
+    return axis;
+  }
+  if (ax.values.empty())
+    throw InputError({file, ax.lines.Of("values")}, "key '" + path + ".values'", ax.lines.Text("values"),
+                     "is not a non-empty list", std::string(kAxisValuesAllowed));
+  for (std::size_t i = 0; i < ax.values.size(); ++i)
+    CheckWholeValue(axis.key, ax.values[i], {file, ax.lines.Of("values[" + std::to_string(i) + "]")},
+                    "axis '" + axis.key + "' (" + path + ".values[" + std::to_string(i) + "])");
+  axis.values = ax.values;
+  return axis;
 }
 
 sim::Scenario BaseScenario(const SweepSpec& spec);
@@ -200,112 +178,51 @@ std::vector<double> RangeValues(double from, double to, int count, bool log_scal
 }
 
 SweepSpec LoadSweepSpec(const fs::path& file) {
-  const YAML::Node root = io::LoadYamlFile(file);
+  SweepFile f;
+  io::LoadYamlConfig(file, {}, &f);
+  return CheckSweepFile(f, file);
+}
+
+SweepSpec CheckSweepFile(const SweepFile& f, const fs::path& file) {
   const std::string name = file.string();
-  YamlMap m(root, name, "");
   SweepSpec s;
   s.file = file;
-
-  const std::string base = m.String("base", "");
-  if (base.empty())
-    throw InputError({name, m.LineOf("base")},
+  if (f.base.empty())
+    throw InputError({name, f.lines.Given("base") ? f.lines.Of("base") : 0},
                      "key 'base' is missing or empty; allowed: the base scenario file, relative to "
                      "the sweep file");
-  s.base = fs::path(base).is_absolute() ? fs::path(base) : file.parent_path() / base;
+  s.base = fs::path(f.base).is_absolute() ? fs::path(f.base) : file.parent_path() / f.base;
   {
     std::error_code ec;
     if (!fs::is_regular_file(s.base, ec))
-      throw InputError(m.Where("base"), "key 'base'", base, "does not name an existing file",
+      throw InputError({name, f.lines.Of("base")}, "key 'base'", f.base, "does not name an existing file",
                        "a scenario file, relative to the sweep file");
   }
-  s.mode = m.Choice("mode", "grid", {"grid", "zip"}) == "zip" ? SweepMode::kZip : SweepMode::kGrid;
-  s.runs_limit = static_cast<std::size_t>(m.Integer("runs_limit", 10000, 1, 100000000));
-  s.run_timeout = m.Number("timeout", 0.0, io::Range::NonNegative("s"));
+  s.mode = f.mode;
+  s.runs_limit = static_cast<std::size_t>(f.runs_limit);
+  s.run_timeout = f.timeout;
 
   std::set<std::string> keys;
-  if (m.Has("set")) {
-    const YAML::Node set = m.Raw("set");
-    if (!set.IsNull()) {
-      if (!set.IsMap())
-        throw InputError({name, NodeLine(set)}, "key 'set'", NodeText(set), "is not a mapping",
-                         "key paths with values, e.g. {record.pose_rate: 0}");
-      for (auto it = set.begin(); it != set.end(); ++it) {
-        const std::string key = it->first.Scalar();
-        const InputLocation where{name, NodeLine(it->first)};
-        CheckKeyPath(key, where, "key 'set'");
-        if (!keys.insert(key).second)
-          throw InputError(where,
-                           "key 'set." + key + "' is given twice; allowed: each key path once");
-        if (!it->second.IsDefined() || it->second.IsNull())
-          throw InputError(where, "key 'set." + key + "'", "", "is empty", "a YAML value");
-        CheckWholeValue(key, it->second, {name, NodeLine(it->second)}, "key 'set." + key + "'");
-        s.set.push_back({key, NodeText(it->second)});
-      }
-    }
+  for (const auto& [key, value] : f.set) {
+    const InputLocation where{name, f.lines.KeyOf("set." + key)};
+    CheckKeyPath(key, where, "key 'set'");
+    if (!keys.insert(key).second)
+      throw InputError(where, "key 'set." + key + "' is given twice; allowed: each key path once");
+    CheckWholeValue(key, value, {name, f.lines.Of("set." + key)}, "key 'set." + key + "'");
+    s.set.push_back({key, value});
   }
 
-  // Cases: after `set` (whose keys they may not set again), before the axes (which may not vary a
-  // key a case fixes).
-  s.replicates = m.Integer("replicates", 1, 1, kMaxReplicates);
+  s.replicates = f.replicates;
   std::map<std::string, std::pair<std::string, int>> case_keys;  // key -> (first case, its line)
-  if (m.Has("cases")) ReadCases(m.Raw("cases"), name, keys, s, case_keys);
+  CheckCases(f, name, keys, s, case_keys);
 
-  const YAML::Node axes = m.Raw("axes");
-  const bool axes_optional = !s.cases.empty() && !axes.IsDefined();
-  if (!axes_optional && (!axes.IsDefined() || !axes.IsSequence() || axes.size() == 0))
-    throw InputError({name, NodeLine(axes)}, "key 'axes'", NodeText(axes),
-                     axes.IsDefined() ? "is not a non-empty list" : "is missing",
-                     "a list of {key: PATH, values: [...]} or {key: PATH, range: {...}} (optional "
-                     "only when there are cases)");
-  for (std::size_t a = 0; !axes_optional && a < axes.size(); ++a) {
-    const std::string path = "axes[" + std::to_string(a) + "]";
-    YamlMap ax(axes[a], name, path);
-    SweepAxis axis;
-    axis.line = NodeLine(axes[a]);
-    axis.key = ax.String("key", "");
-    const InputLocation where{name, axis.line};
-    if (axis.key.empty())
-      throw InputError(where, "key '" + path + ".key' is missing; allowed: a scenario key path");
-    CheckKeyPath(axis.key, ax.Where("key"), "key '" + path + ".key'");
-    if (!keys.insert(axis.key).second)
-      throw InputError(ax.Where("key"), "key '" + path + ".key'", axis.key,
-                       "is already set by another axis or by 'set'", "each key path once");
-    if (const auto c = case_keys.find(axis.key); c != case_keys.end())
-      throw InputError(ax.Where("key"), "key '" + path + ".key'", axis.key,
-                       "is also set by case '" + c->second.first + "' (line " +
-                           std::to_string(c->second.second) + ")",
-                       "a key no case sets (a case's keys are fixed for its points: vary them "
-                       "with more cases)");
-    if (axis.key == "seed" && s.replicates > 1)
-      throw InputError(ax.Where("key"), "key '" + path + ".key'", axis.key,
-                       "is an axis while replicates = " + std::to_string(s.replicates) +
-                           " derives the seed",
-                       "replicates: 1 with a seed axis, or replicates without one");
-    const bool has_values = ax.Has("values"), has_range = ax.Has("range");
-    if (has_values == has_range)
-      throw InputError(where, "axis '" + axis.key + "' (" + path + ") must have exactly one of " +
-                                  "'values' and 'range'");
-    if (has_values) {
-      const YAML::Node values = ax.Raw("values");
-      if (!values.IsSequence() || values.size() == 0)
-        throw InputError(ax.Where("values"), "key '" + path + ".values'", NodeText(values),
-                         "is not a non-empty list", "a list of YAML values, e.g. [5, 10, 20]");
-      for (std::size_t i = 0; i < values.size(); ++i) {
-        const YAML::Node v = values[i];
-        if (!v.IsDefined() || v.IsNull())
-          throw InputError({name, NodeLine(v)}, "key '" + path + ".values'", "",
-                           "holds an empty value", "YAML values (numbers, names, lists)");
-        CheckWholeValue(axis.key, v, {name, NodeLine(v)},
-                        "axis '" + axis.key + "' (" + path + ".values[" + std::to_string(i) + "])");
-        axis.values.push_back(NodeText(v));
-      }
-    } else {
-      YamlMap r = ax.Child("range");
-      axis.values = ReadRange(r, name, axis.key, path);
-    }
-    ax.Finish();
-    s.axes.push_back(std::move(axis));
+  const bool axes_optional = !s.cases.empty() && !f.lines.Given("axes");
+  if (!axes_optional && f.axes.empty()) {
+    if (!f.lines.Given("axes")) throw InputError({name, 0}, "key 'axes' is missing; allowed: " + std::string(kAxesAllowed));
+    throw InputError({name, f.lines.Of("axes")}, "key 'axes'", f.lines.Text("axes"), "is not a non-empty list",
+                     std::string(kAxesAllowed));
   }
+  for (std::size_t a = 0; a < f.axes.size(); ++a) s.axes.push_back(CheckSweepAxis(f.axes[a], a, name, s, keys, case_keys));
 
   if (s.mode == SweepMode::kZip) {
     for (const SweepAxis& a : s.axes)
@@ -316,7 +233,6 @@ SweepSpec LoadSweepSpec(const fs::path& file) {
                              std::to_string(s.axes.front().values.size()) +
                              "; allowed: in mode zip every axis has the same number of values");
   }
-  m.Finish();
   if (s.replicates > 1) {
     // Replicate r runs with seed S + r, S the seed of the base with `set`: read here, so that a
     // point is known from its index alone. A bad base is the InputError ValidateAxes would give.
@@ -324,8 +240,7 @@ SweepSpec LoadSweepSpec(const fs::path& file) {
     const std::uint64_t last = seed + static_cast<std::uint64_t>(s.replicates - 1);
     const std::optional<sim::IntegerKey> range = sim::FindIntegerKey("seed");
     if (range && last > static_cast<std::uint64_t>(range->hi))
-      throw InputError({name, m.LineOf("replicates")}, "key 'replicates'",
-                       std::to_string(s.replicates),
+      throw InputError({name, f.lines.Of("replicates")}, "key 'replicates'", std::to_string(s.replicates),
                        "takes the seed past " + std::to_string(range->hi) + " (the base seed is " +
                            std::to_string(seed) + ")",
                        "at most " + std::to_string(static_cast<std::uint64_t>(range->hi) - seed + 1) +

@@ -25,9 +25,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "refshape/io/config_archive.h"
 #include "refshape/sim/scenario.h"
 
 namespace YAML {
@@ -68,6 +72,100 @@ struct SweepSpec {
   std::size_t runs_limit = 10000;  // more points than this is an error unless confirmed
   double run_timeout = 0.0;        // per-run wall-clock limit [s]; 0 = none
 };
+
+// ---- The sweep file as written: each key once, with its default, its range or names and its
+// meaning, read by io's archive (io/config_archive.h: a wrong type, a value out of range, an unknown
+// or a missing key is one InputError naming the file, line, key, value and what is allowed).
+// LoadSweepSpec reads it, then checks what spans fields (CheckSweepFile) and builds the SweepSpec.
+
+enum class RangeScale { kLinear, kLog };
+inline constexpr std::pair<RangeScale, std::string_view> kRangeScaleNames[] = {
+    {RangeScale::kLinear, "linear"}, {RangeScale::kLog, "log"}};
+inline constexpr std::pair<SweepMode, std::string_view> kSweepModeNames[] = {
+    {SweepMode::kGrid, "grid"}, {SweepMode::kZip, "zip"}};
+constexpr int kMaxRangeCount = 1000000;
+
+// `range: {from, to, count, scale}` of an axis (RangeValues).
+struct SweepRangeFile {
+  RangeScale scale = RangeScale::kLinear;
+  double from = 0.0, to = 0.0;  // both ends included exactly; > 0 for a log range
+  int count = 0;                // values, both ends included
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit("scale", &scale, kRangeScaleNames);
+    const io::Range ends = scale == RangeScale::kLog ? io::Range::Positive() : io::Range::Any();
+    a->RequireGiven("from", ends.Describe());
+    a->Visit("from", &from, ends);
+    a->RequireGiven("to", ends.Describe());
+    a->Visit("to", &to, ends);
+    a->RequireGiven("count", io::Range::Whole(2, kMaxRangeCount).Describe());
+    a->Visit("count", &count, io::Range::Whole(2, kMaxRangeCount));
+    a->Require(from != to, "to", to, "equals 'from'", "a different end value (use `values: [x]` for one value)");
+  }
+};
+
+inline constexpr std::string_view kAxisValuesAllowed = "a list of YAML values, e.g. [5, 10, 20]";
+
+// One entry of `axes`: a scenario key and exactly one of `values` (not empty) and `range`.
+struct SweepAxisFile {
+  std::string key;                  // a scenario key path, e.g. strategy.shaper.k
+  std::vector<std::string> values;  // YAML values, each as its flow text
+  std::optional<SweepRangeFile> range;
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->RequireGiven("key", "a scenario key path");
+    a->Visit("key", &key);
+    a->Visit("values", &values,
+             io::ListRule{.min_size = 0, .allowed = kAxisValuesAllowed,
+                          .element = "YAML values (numbers, names, lists)", .any_value = true});
+    a->Visit("range", &range);
+  }
+};
+
+// A named case: its overrides (key paths with YAML values), at least one.
+struct SweepCaseFile {
+  io::OrderedMap<std::string> set;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitEntries(&set, "key paths with values, e.g. {strategy.type: shaper, strategy.shaper.k: 20}");
+  }
+};
+
+inline constexpr std::string_view kAxesAllowed =
+    "a list of {key: PATH, values: [...]} or {key: PATH, range: {...}} (optional only when there are cases)";
+
+struct SweepFile {
+  std::string base;  // the base scenario, relative to the sweep file
+  SweepMode mode = SweepMode::kGrid;
+  int runs_limit = 10000;  // more runs than this is refused unless confirmed (--yes)
+  double timeout = 0.0;    // per-run wall-clock limit [s]; 0 = none
+  io::OrderedMap<std::string> set;           // applied to every run, before the cases and axes
+  int replicates = 1;                        // runs per point, seeds S .. S+R-1
+  io::OrderedMap<SweepCaseFile> cases;       // none: one unnamed case
+  std::vector<SweepAxisFile> axes;           // optional only with cases
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("base", &base);
+    a->Visit("mode", &mode, kSweepModeNames);
+    a->Visit("runs_limit", &runs_limit, io::Range::Whole(1, 100000000));
+    a->Visit("timeout", &timeout, io::Range::NonNegative("s"));
+    a->Visit("set", &set, "key paths with values, e.g. {record.pose_rate: 0}");
+    a->Visit("replicates", &replicates, io::Range::Whole(1, kMaxReplicates));
+    a->Visit("cases", &cases);
+    if (!lines.Given("cases")) a->RequireGiven("axes", kAxesAllowed);  // only a sweep with cases may have none
+    a->Visit("axes", &axes, io::ListRule{.min_size = 0, .allowed = kAxesAllowed});
+  }
+};
+
+// The checks of a sweep file that span fields (each key path once across `set`, the cases and the
+// axes; a case's keys fixed; the seed and replicates; a zip's lengths; whole numbers for integer
+// keys), and its SweepSpec (ranges expanded, `first_seed` read from the base); `file` names it in
+// messages. Throws io::InputError.
+SweepSpec CheckSweepFile(const SweepFile& f, const std::filesystem::path& file);
 
 struct SweepPoint {
   std::size_t index = 0;
