@@ -252,9 +252,9 @@ TEST_F(ProtocolFile, EachKindOfBadInputIsOneLineNamingLineKeyAndValue) {
       {"metric unknown to the schema", "metric: peak_force_measured\n", "metric: peak_force\n",
        "key 'claims[0].readings[0].metric': value 'peak_force' is not a metric", 33},
       {"value claim without a tolerance", "    tolerance: 0.15\n", "",
-       "key 'claims[1].tolerance': value '' is missing", 36},
+       "key 'claims[1].tolerance' is missing; allowed: a calibration claim has the paper's number", 36},
       {"value claim without the paper's number", "    paper: 0.76\n", "",
-       "key 'claims[1].paper': value '' is missing", 36},
+       "key 'claims[1].paper' is missing; allowed: a calibration claim has the paper's number", 36},
       {"trend claim with a paper number", "    role: trend\n", "    role: trend\n    paper: 3\n",
        "key 'claims[0].paper': value '3' is given for a trend claim", 29},
       {"low above nominal", "    low: 0.0\n", "    low: 0.01\n",
@@ -265,7 +265,7 @@ TEST_F(ProtocolFile, EachKindOfBadInputIsOneLineNamingLineKeyAndValue) {
        "key 'unknowns[0].stages': value 'steel' is not a stage of the protocol", 21},
       {"unknown sets a key its stage sweeps", "    key: sensor.delay\n", "    key: strategy.shaper.k\n",
        "key 'unknowns[0].stages': value 'wood' sweeps 'strategy.shaper.k', which this unknown sets", 21},
-      {"unknown without a source", "    source: \"an estimate\"\n", "", "key 'unknowns[0].source': value '' is missing", 16},
+      {"unknown without a source", "    source: \"an estimate\"\n", "", "key 'unknowns[0].source' is missing; allowed: why this range", 16},
       // Said as what it is (before: "is missing or empty" for both).
       {"unknown with an empty source", "    source: \"an estimate\"\n", "    source: \"\"\n",
        "key 'unknowns[0].source': value '' is empty", 22},  // the line of the empty value
@@ -293,7 +293,7 @@ TEST_F(ProtocolFile, EachKindOfBadInputIsOneLineNamingLineKeyAndValue) {
        "    role: trend\n    stage: wood\n    where: {trajectory.contact_velocity: 0.1}\n"
        "    trend: {axis: strategy.shaper.k, low_end: [5], plateau: [50], direction: 1}\n",
        "    role: behaviour\n    stage: wood\n    where: {trajectory.contact_velocity: 0.1}\n",
-       "key 'claims[0].readings[0].at_most': value '' is missing; allowed: a bound for every reading of a "
+       "key 'claims[0].readings[0].at_most' is missing; allowed: a bound for every reading of a "
        "behaviour claim",
        32},
       {"behaviour claim with the paper's number", "    role: trend\n    stage: wood\n    where: {trajectory.contact_velocity: 0.1}\n"
@@ -357,7 +357,7 @@ TEST_F(ProtocolFile, ACategoricalUnknownListsItsValuesAndRunsEachButTheNominal) 
             at + "18: key 'unknowns[0].nominal': value 'bullet' is not one of the values; allowed: the scenario's "
                  "value, one of computed_torque, pd_gravity");
   EXPECT_EQ(Load(with("    values: [computed_torque, pd_gravity]\n", "controller.type")),
-            at + "16: key 'unknowns[0].nominal': value '' is missing; allowed: the scenario's value, one of the values");
+            at + "16: key 'unknowns[0].nominal' is missing; allowed: the scenario's value, one of the values");
   EXPECT_EQ(Load(with("    nominal: 0.005\n    values: [0.005, 0.03]\n    low: 0\n")),
             at + "20: key 'unknowns[0].low': value '0' is given with 'values'; allowed: either low and high (a "
                  "numeric range) or values (a list), not both");
@@ -403,6 +403,60 @@ TEST_F(ProtocolFile, ABehaviourClaimLoadsWithItsBoundsAndMayLeaveAxesFree) {
   const std::string message = Load(swapped);
   EXPECT_NE(message.find("key 'claims[0].readings[1].at_least': value '1' is above at_most 0.04"), std::string::npos)
       << message;
+}
+
+// The protocol is read by ProtocolFile::Serialize (io's archive): a wrong type anywhere (a band's
+// values, an unknown's ends, its flags and lists) is refused where it is read, before the checks
+// across fields, as one line naming the file, the line, the key path, the value and what is allowed.
+TEST_F(ProtocolFile, TheArchiveRefusesAWrongTypeInABandAnUnknownOrAClaim) {
+  const std::string at = file().string() + ":";
+  auto with = [&](const std::string& find, const std::string& replace) {
+    std::string text = kValid;
+    const std::size_t i = text.find(find);
+    EXPECT_NE(i, std::string::npos) << find;
+    if (i != std::string::npos) text.replace(i, find.size(), replace);
+    return Load(text);
+  };
+  EXPECT_EQ(with("    low: 0.0\n", "    low: none\n"),
+            at + "19: key 'unknowns[0].low': value 'none' is not a finite number; allowed: a finite number");
+  EXPECT_EQ(with("    source: \"an estimate\"\n", "    source: \"an estimate\"\n    in_default: maybe\n"),
+            at + "23: key 'unknowns[0].in_default': value 'maybe' is not a boolean; allowed: true or false");
+  EXPECT_EQ(with("    stages: [wood]\n", "    stages: wood\n"),
+            at + "21: key 'unknowns[0].stages': value 'wood' is not a non-empty list of names; allowed: a non-empty "
+                 "list of the protocol's stage names");
+  EXPECT_EQ(with("    stages: [wood]\n", "    stages: [wood]\n    with: [hand.fingers]\n"),
+            at + "22: key 'unknowns[0].with': value '[hand.fingers]' is not a mapping; allowed: key paths with values, "
+                 "e.g. {hand.fingers: compliant}");
+  EXPECT_EQ(with("    nominal: 0.005\n    low: 0.0\n    high: 0.03\n", "    nominal: bullet\n    values: bullet\n"),
+            at + "19: key 'unknowns[0].values': value 'bullet' is not a list of names; allowed: a list of at least two "
+                 "values (letters, digits, '_', '-', '.'), the nominal among them");
+  EXPECT_EQ(with("strategy.shaper.k: [5]", "strategy.shaper.k: 5"),
+            at + "7: key 'stages[0].band.strategy.shaper.k': value '5' is not a list of numbers; allowed: [a, b, ...], "
+                 "each a finite number");
+  EXPECT_EQ(with("strategy.shaper.k: [5]", "strategy.shaper.k: [5, x]"),
+            at + "7: key 'stages[0].band.strategy.shaper.k[1]': value 'x' is not a finite number; allowed: a finite number");
+  EXPECT_EQ(with("    band:\n      strategy.shaper.k: [5]\n", "    band: [5]\n"),
+            at + "6: key 'stages[0].band': value '[5]' is not a mapping; allowed: axis key paths with the values the "
+                 "default band runs, or {} (every point)");
+  EXPECT_EQ(with("    replicates: 2\n", "    replicates: 0\n"),
+            at + "4: key 'stages[0].replicates': value '0' is out of range; allowed: a whole number in [1, 1000]");
+  EXPECT_EQ(with("    where: {trajectory.contact_velocity: 0.1}\n    paper", "    where: {trajectory.contact_velocity: fast}\n    paper"),
+            at + "42: key 'claims[1].where.trajectory.contact_velocity': value 'fast' is not a finite number; allowed: a "
+                 "finite number");
+  EXPECT_EQ(with("    tolerance: 0.15\n", "    tolerance: -0.15\n"),
+            at + "44: key 'claims[1].tolerance': value '-0.15' is out of range; allowed: a finite number > 0");
+  EXPECT_EQ(with("direction: 1}", "direction: up}"),
+            at + "31: key 'claims[0].trend.direction': value 'up' is not a whole number; allowed: a whole number in [-1, 1]");
+  EXPECT_EQ(with("        primary: true\n        argument: \"the norm\"\n", "        primary: yes please\n"),
+            at + "34: key 'claims[0].readings[0].primary': value 'yes please' is not a boolean; allowed: true or false");
+  EXPECT_EQ(with("  targets: [h.force]\n", "  targets: h.force\n"),
+            at + "13: key 'calibration.targets': value 'h.force' is not a non-empty list of names; allowed: the ids of "
+                 "the claims with role calibration");
+  EXPECT_EQ(with("  targets: [h.force]\n", ""),
+            at + "12: key 'calibration.targets' is missing; allowed: the ids of the claims with role calibration");
+  EXPECT_EQ(with("claims:\n", "claims: {}\nclaimz:\n"),
+            at + "23: key 'claims': value '{}' is not a non-empty list; allowed: a list of {id, figure, claim, quantity, "
+                 "role, stage, ...}");
 }
 
 TEST_F(ProtocolFile, AnUnknownKeyAnywhereIsRefusedNamingIt) {

@@ -33,10 +33,14 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "refshape/io/config_archive.h"
 #include "refshape/io/override.h"
+#include "refshape/io/range.h"
+#include "refshape/experiments/sweep/sweep_spec.h"
 
 namespace refshape::experiments {
 
@@ -188,6 +192,187 @@ std::vector<const ProtocolClaim*> BehaviourClaimsAt(const Protocol& p, const std
 // "<claim id>: <metric> = <value> (allowed: <bound>)" for the first that does not.
 std::string BehaviourFailure(const std::vector<const ProtocolClaim*>& claims,
                              const std::function<double(const std::string&)>& metric);
+
+// ---- The protocol file as written: each key once, with its default, range or names and meaning,
+// read by io's archive (io/config_archive.h: a wrong type, a value out of range, an unknown key or a
+// missing required key is one InputError naming the file, line, key, value and what is allowed).
+// LoadProtocol reads it, then checks what spans fields and files (CheckProtocolFile).
+
+inline constexpr std::pair<ClaimRole, std::string_view> kClaimRoleNames[] = {
+    {ClaimRole::kCalibration, "calibration"},
+    {ClaimRole::kPrediction, "prediction"},
+    {ClaimRole::kTrend, "trend"},
+    {ClaimRole::kBehaviour, "behaviour"}};
+enum class CalibrationObjective { kSumSqLogError };
+inline constexpr std::pair<CalibrationObjective, std::string_view> kObjectiveNames[] = {
+    {CalibrationObjective::kSumSqLogError, "sum_sq_log_error"}};
+
+struct ProtocolStageFile {
+  std::string name;                // ProtocolStage::name
+  std::string sweep;               // relative to the protocol
+  int replicates = 1;
+  int full_replicates = 1;         // absent: = replicates
+  bool calibrated = false;
+  io::OrderedMap<std::vector<double>> band;  // given (even {}): the stage has a band
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("name", &name);
+    a->Visit("sweep", &sweep);
+    a->Visit("replicates", &replicates, io::Range::Whole(1, kMaxReplicates));
+    a->Visit("full_replicates", &full_replicates, io::Range::Whole(1, kMaxReplicates));
+    a->Visit("calibrated", &calibrated);
+    a->Visit("band", &band, io::Range::Any(), "axis key paths with the values the default band runs, or {} (every point)");
+  }
+};
+
+struct ProtocolCalibrationFile {
+  std::string sweep;
+  std::vector<std::string> targets, admissible, applies_to;
+  CalibrationObjective objective = CalibrationObjective::kSumSqLogError;
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("sweep", &sweep);
+    a->RequireGiven("targets", "the ids of the claims with role calibration");
+    a->Visit("targets", &targets, io::ListRule{1, "the ids of the claims with role calibration"});
+    a->Visit("objective", &objective, kObjectiveNames);
+    a->Visit("admissible", &admissible, io::ListRule{0, "the ids of claims with role behaviour"});
+    a->RequireGiven("applies_to", "the names of the calibrated stages");
+    a->Visit("applies_to", &applies_to, io::ListRule{1, "the names of the calibrated stages"});
+  }
+};
+
+// A numeric unknown gives nominal, low and high; a categorical one values and nominal (one of them).
+struct ProtocolUnknownFile {
+  std::string name, key;
+  std::string nominal;  // as written: a number (numeric) or one of `values`
+  double low = 0, high = 0;
+  std::vector<std::string> values;
+  io::OrderedMap<std::string> with;
+  std::vector<std::string> stages;
+  bool in_default = true;
+  std::string source;
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("name", &name);
+    a->Visit("key", &key);
+    a->Visit("nominal", &nominal);
+    a->Visit("low", &low, io::Range::Any());
+    a->Visit("high", &high, io::Range::Any());
+    a->Visit("values", &values, io::ListRule{0, "a list of at least two values (letters, digits, '_', '-', '.'), the nominal among them"});
+    a->Visit("with", &with, "key paths with values, e.g. {hand.fingers: compliant}");
+    a->RequireGiven("stages", "a non-empty list of the protocol's stage names");
+    a->Visit("stages", &stages, io::ListRule{1, "a non-empty list of the protocol's stage names"});
+    a->Visit("in_default", &in_default);
+    a->RequireGiven("source", "why this range (docs/models.md, a datasheet, an estimate)");
+    a->Visit("source", &source);
+  }
+};
+
+struct ProtocolReadingFile {
+  std::string metric, argument;
+  bool primary = false, magnitude = false;
+  double at_most = 0, at_least = 0;  // given or not (lines)
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("metric", &metric);
+    a->Visit("primary", &primary);
+    a->Visit("argument", &argument);
+    a->Visit("magnitude", &magnitude);
+    a->Visit("at_most", &at_most, io::Range::Any());
+    a->Visit("at_least", &at_least, io::Range::Any());
+  }
+};
+
+struct ProtocolTrendFile {
+  std::string axis;
+  std::vector<double> low_end, plateau;
+  int direction = 0;  // 0: not given
+  double min_effect = 0.0;
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("axis", &axis);
+    a->Visit("low_end", &low_end, io::Range::Any());
+    a->Visit("plateau", &plateau, io::Range::Any());
+    a->Visit("direction", &direction, io::Range::Whole(-1, 1));
+    a->Visit("min_effect", &min_effect, io::Range::NonNegative());
+  }
+};
+
+struct ProtocolParetoFile {
+  io::OrderedMap<double> point;
+  std::string force_metric, displacement_metric;
+  double max_distance = 0.1;
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("point", &point, io::Range::Any(), "axis key paths with values, e.g. {trajectory.contact_velocity: 0.1}");
+    a->Visit("force_metric", &force_metric);
+    a->Visit("displacement_metric", &displacement_metric);
+    a->Visit("max_distance", &max_distance, io::Range::Positive());
+  }
+};
+
+struct ProtocolClaimFile {
+  std::string id, figure, claim, quantity;
+  ClaimRole role = ClaimRole::kPrediction;
+  std::string stage;
+  io::OrderedMap<double> where;
+  double paper = 0, tolerance = 0;  // given or not (lines)
+  std::optional<ProtocolTrendFile> trend;
+  std::optional<ProtocolParetoFile> pareto;
+  std::vector<ProtocolReadingFile> readings;
+  io::SourceLines lines;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->VisitLines(&lines);
+    a->Visit("id", &id);
+    a->Visit("figure", &figure);
+    a->Visit("claim", &claim);
+    a->Visit("quantity", &quantity);
+    a->RequireGiven("role", "one of calibration, prediction, trend, behaviour");
+    a->Visit("role", &role, kClaimRoleNames);
+    a->Visit("stage", &stage);
+    a->Visit("where", &where, io::Range::Any(), "axis key paths with values, e.g. {trajectory.contact_velocity: 0.1}");
+    a->Visit("paper", &paper, io::Range::Any());
+    a->Visit("tolerance", &tolerance, io::Range::Positive());
+    a->Visit("trend", &trend);
+    a->Visit("pareto", &pareto);
+    a->RequireGiven("readings", "a list of {metric, primary, argument, magnitude}, exactly one primary");
+    a->Visit("readings", &readings, io::ListRule{1, "a list of {metric, primary, argument, magnitude}, exactly one primary"});
+  }
+};
+
+struct ProtocolFile {
+  std::vector<ProtocolStageFile> stages;
+  std::optional<ProtocolCalibrationFile> calibration;
+  std::vector<ProtocolUnknownFile> unknowns;
+  std::vector<ProtocolClaimFile> claims;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->RequireGiven("stages", "a list of {name, sweep, ...}");
+    a->Visit("stages", &stages, io::ListRule{1, "a list of {name, sweep, ...}"});
+    a->Visit("calibration", &calibration);
+    a->Visit("unknowns", &unknowns, io::ListRule{0, "a list of {name, key, nominal, low, high, stages, source}"});
+    a->RequireGiven("claims", "a list of {id, figure, claim, quantity, role, stage, ...}");
+    a->Visit("claims", &claims, io::ListRule{1, "a list of {id, figure, claim, quantity, role, stage, ...}"});
+  }
+};
+
+// The checks of a protocol that span fields and files (names once, references to stages, claims and
+// axes, the sweeps' own axes and values, roles and their tests, bounds, the calibration's scope),
+// and its Protocol; `file` names it in messages. Throws io::InputError.
+Protocol CheckProtocolFile(const ProtocolFile& f, const std::filesystem::path& file);
 
 // Reads and checks a protocol file strictly (io::YamlMap): unknown keys, a missing sweep file, a
 // claim naming an unknown stage or an axis its stage does not sweep, a `where`/band value that is
