@@ -40,17 +40,9 @@ io::OutputRequest ReplayOutput(std::vector<std::filesystem::path> inputs) {
 }
 
 shaper::ShaperParams LoadShaperParamsFile(const std::filesystem::path& path) {
-  io::YamlMap map(io::LoadYamlFile(path), path.string(), "");
-  for (const char* key : {"fth", "k", "ko"})
-    if (!map.Has(key))
-      throw io::InputError({map.file(), 0}, "key '" + map.KeyPath(key) +
-                                                "' is missing; required keys: fth, k, ko "
-                                                "(optional: delta, switching)");
-  shaper::ShaperParams params;
-  io::YamlReadArchive archive(map);
-  params.Serialize(&archive);
-  archive.Finish();
-  return params;
+  ShaperParamsFile file;
+  io::LoadYamlConfig(path, {}, &file);
+  return file.params;
 }
 
 ReplaySummary ReplayForceLog(const shaper::ShaperParams& params, const std::filesystem::path& input,

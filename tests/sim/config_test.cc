@@ -215,7 +215,8 @@ TEST_F(ConfigTest, ShaperParamsFileAndScenarioShaperBlockReadAlike) {
     FAIL();
   } catch (const io::InputError& e) {
     EXPECT_EQ(std::string(e.what()), (dir_ / "q.yaml").string() +
-                                         ": key 'ko' is missing; required keys: fth, k, ko (optional: delta, switching)");
+                                         ":1: key 'ko' is missing; allowed: fth, k and ko, the law's gains, are "
+                                         "required (delta and switching are optional)");
   }
   EXPECT_EQ(LoadScenario(Write("t.yaml", "robot: robot.yaml\nstrategy: {shaper: {k: 5}}\n")).strategy.shaper().ko,
             shaper::ShaperParams{}.ko);

@@ -78,5 +78,34 @@ TEST(Replay, NonIncreasingTimeNamesTheLine) {
   fs::remove_all(dir);
 }
 
+// The params file's required keys are declared by ShaperParamsFile::Serialize and checked by the
+// archive: each missing one is named in the order of the declaration, with the same one-line form
+// as any missing key; the other keys keep ShaperParams' defaults and ranges.
+TEST(Replay, TheParamsFileNamesEachMissingRequiredKeyThroughTheArchive) {
+  const fs::path dir = TempDir();
+  const std::string allowed = "; allowed: fth, k and ko, the law's gains, are required (delta and switching are optional)";
+  for (const auto& [text, message] :
+       {std::pair<std::string, std::string>{"delta: 0.5\n", ":1: key 'fth' is missing" + allowed},
+        {"fth: 0.5\nko: 50\n", ":1: key 'k' is missing" + allowed},
+        {"k: [1, 2, 3]\nfth: 0\n", ":1: key 'ko' is missing" + allowed},
+        {"", ": key 'fth' is missing" + allowed},  // an empty file: no line to name
+        {"fth: 0.5\nk: 50\nko: 50\nswitching: linear\n",
+         ":4: key 'switching': value 'linear' is not a known choice; allowed: one of quintic, cubic"}}) {
+    Write(dir / "p.yaml", text);
+    try {
+      LoadShaperParamsFile(dir / "p.yaml");
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const io::InputError& e) {
+      EXPECT_EQ(std::string(e.what()), (dir / "p.yaml").string() + message) << text;
+    }
+  }
+  Write(dir / "p.yaml", "ko: 7\nk: 5\nfth: 0\n");
+  const shaper::ShaperParams p = LoadShaperParamsFile(dir / "p.yaml");
+  EXPECT_EQ(p.ko, shaper::Vec3::Constant(7.0));
+  EXPECT_EQ(p.delta, shaper::ShaperParams{}.delta);
+  EXPECT_EQ(p.switching, shaper::ShaperParams{}.switching);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace refshape::sim

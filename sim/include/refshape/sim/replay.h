@@ -21,8 +21,21 @@
 
 namespace refshape::sim {
 
-// Reads and validates a shaper parameter file through ShaperParams::Serialize (the reader of the
-// scenario's strategy.shaper too); fth, k and ko must be present. Throws io::InputError.
+// The params file of `refshape shape`: ShaperParams (its Serialize, the reader of the scenario's
+// strategy.shaper too, declares every key's range), with the law's gains required: a replay is run
+// to tune them, so no default is meant for them (the scenario's block keeps its defaults).
+struct ShaperParamsFile {
+  shaper::ShaperParams params;
+  template <class Archive>
+  void Serialize(Archive* a) {
+    for (const char* key : {"fth", "k", "ko"})
+      a->RequireGiven(key, "fth, k and ko, the law's gains, are required (delta and switching are optional)");
+    params.Serialize(a);
+  }
+};
+
+// Reads and validates a shaper parameter file through ShaperParamsFile::Serialize. Throws
+// io::InputError.
 shaper::ShaperParams LoadShaperParamsFile(const std::filesystem::path& path);
 
 struct ReplaySummary {

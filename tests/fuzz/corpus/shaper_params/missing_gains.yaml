@@ -1,0 +1,2 @@
+delta: 0.5
+switching: cubic
