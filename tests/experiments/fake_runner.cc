@@ -15,6 +15,11 @@
 // appended), FAKE_RUN_IGNORE_TERM=1 (ignore SIGTERM, so only SIGKILL ends it),
 // FAKE_RUN_WRITE_PAUSE_MS (sleep after writing the data files into the temporary folder, before
 // the manifest and the rename: the window in which a kill leaves a half-written folder).
+// FAKE_RUN_HOLD_<NAME>=FILE (run NAME, e.g. FAKE_RUN_HOLD_0001, waits after "writing NAME", before
+// the manifest and the rename, until FILE exists, then notes "released NAME": an ordering between
+// processes that a test enforces by creating FILE, not a time that a loaded host may exceed; a run
+// never released waits until it is killed, or fails after 300 s, exit 4, as a guard against a
+// test that forgot it).
 // FAKE_RUN_CORRUPT=1 (flip one byte of metrics.json after the manifest recorded its checksum: a
 // folder that does not verify), FAKE_RUN_LINGER_MS (sleep after the folder is in place, before
 // exiting: a signal then reaches a run that has finished writing).
@@ -163,6 +168,18 @@ int main(int argc, char** argv) {
   Note("writing " + name);
   if (const long ms = EnvMs("FAKE_RUN_WRITE_PAUSE_MS"); ms > 0)
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+  if (const char* hold = std::getenv(("FAKE_RUN_HOLD_" + name).c_str()); hold && *hold) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+    while (!fs::exists(hold)) {
+      if (std::chrono::steady_clock::now() > give_up) {
+        std::fprintf(stderr, "fake_runner: %s was never released (%s does not exist after 300 s)\n",
+                     name.c_str(), hold);
+        return 4;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    Note("released " + name);
+  }
   std::string manifest = "{\n  \"tool\": \"fake_runner\",\n  \"files\": {";
   const char* files[] = {"timeseries.csv", "metrics.json", "scenario.resolved.yaml", "scene.yaml",
                          "poses.bin"};

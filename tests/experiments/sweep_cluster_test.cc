@@ -69,6 +69,10 @@ std::map<std::string, std::string> Listing(const fs::path& dir) {
   return out;
 }
 
+// A guard against a real hang, never the test's measure: every wait below ends on an event (a
+// line in a log, a process's exit, a lock taken), which a loaded or sanitized host only delays.
+constexpr double kGuardSeconds = 120.0;
+
 class FakeRunEnv {
  public:
   FakeRunEnv(const fs::path& log, int sleep_ms = 0) {
@@ -364,14 +368,14 @@ TEST_F(ClusterTest, AShardWaitsForAMergeToEndButIsRefusedBesideASweep) {
   merge->Register("sweep");
   EXPECT_NE(Refused(Options(SweepAction::kShard, "0/1")).find("is in use by sweep on "), std::string::npos);
   merge.reset();
-  // The merge: another process holding the lock for 1.5 s (util-linux flock), with its record.
-  ChildProcess holder({"/usr/bin/flock", "-x", (out() / ".sweep.lock").string(), "/bin/sleep", "1.5"},
+  // The merge: another process holding the lock (util-linux flock) until this test creates
+  // `release`, with its record.
+  const fs::path release = dir_ / "release-merge";
+  ChildProcess holder({"/usr/bin/flock", "-x", (out() / ".sweep.lock").string(), "/bin/sh", "-c",
+                       "while [ ! -e \"$0\" ]; do sleep 0.01; done", release.string()},
                       dir_ / "flock.log");
-  for (int k = 0; k < 500; ++k) {
-    FolderLock probe(out());
-    if (!probe.TryLock()) break;
-    ::usleep(10000);
-  }
+  ASSERT_TRUE(
+      refshape::testing::WaitUntil([&] { return !FolderLock(out()).TryLock(); }, kGuardSeconds));
   const io::ProcessIdentity m = *io::ProcessOnThisHost(holder.pid());
   WriteText(out() / ".sweep.holders" / "merge",
             "role: merge\nhost: " + FolderLock::HostName() + "\npid_namespace: " + io::PidNamespace() +
@@ -381,14 +385,17 @@ TEST_F(ClusterTest, AShardWaitsForAMergeToEndButIsRefusedBesideASweep) {
   ChildProcess shard({SWEEP_DRIVER, (dir_ / "s.yaml").string(), out().string(), "1", SWEEP_FAKE_RUNNER},
                      dir_ / "driver.log");
   ::unsetenv("SWEEP_DRIVER_SHARD");
-  for (int k = 0; k < 500 && ReadText(dir_ / "driver.log").find("waiting") == std::string::npos; ++k) ::usleep(10000);
+  EXPECT_TRUE(refshape::testing::WaitUntil(
+      [&] { return ReadText(dir_ / "driver.log").find("waiting") != std::string::npos; },
+      kGuardSeconds));
   EXPECT_NE(ReadText(dir_ / "driver.log").find("in use by merge on " + FolderLock::HostName()), std::string::npos)
       << ReadText(dir_ / "driver.log");
-  EXPECT_FALSE(shard.Poll().has_value());  // still waiting
+  EXPECT_FALSE(shard.Poll().has_value());  // still waiting: the merge holds the lock until released
   EXPECT_EQ(CountPrefix(log_, "start"), 0);
+  WriteText(release, "");
   std::optional<ChildExit> e;
-  for (int k = 0; k < 1000 && !(e = shard.Poll()); ++k) ::usleep(10000);
-  ASSERT_TRUE(e.has_value());
+  ASSERT_TRUE(
+      refshape::testing::WaitUntil([&] { return (e = shard.Poll()).has_value(); }, kGuardSeconds));
   EXPECT_EQ(e->code, kSweepExitOk) << ReadText(dir_ / "driver.log");
   EXPECT_EQ(CountPrefix(log_, "start"), 2);
 }
@@ -461,39 +468,62 @@ TEST_F(ClusterTest, AShardSkipsAPointALiveProcessIsComputingAndOneAnotherShardFi
 
 // The same shard in two processes at once (a requeued task beside its original): each claims the
 // point it runs (runs/.claim-NNNN.claim-<process>), and the other leaves a claimed point alone.
+// The order is enforced, not left to the scheduler: each point's fake run, once started (and so
+// claimed), waits for a file this test creates (FAKE_RUN_HOLD_<NAME>), so that
+//   A claims 0000 and holds it; B, started then, finds 0000 claimed, claims 0001 and holds it;
+//   0000 is released: A, done with it, finds 0001 claimed by B and ends; then 0001 is released.
+// One outcome is possible: each names the other's point as being computed, each point runs once.
 TEST_F(ClusterTest, TwoProcessesOfOneShardLeaveEachOthersClaimedPointsAlone) {
   SweepFile("[5, 10]");
-  // 1.5 s a point: this process must start (and claim point 1) while the child still computes
-  // point 0, on a loaded CI host too. Which of the two then computes point 1 depends on that start;
-  // either way it is computed once and the other names it as being computed.
-  FakeRunEnv env(log_, 1500);
+  FakeRunEnv env(log_);
   ASSERT_EQ(RunSweep(Options(SweepAction::kPlan)), kSweepExitOk);
+  const fs::path release0 = dir_ / "release-0000", release1 = dir_ / "release-0001";
+  ::setenv("FAKE_RUN_HOLD_0000", release0.c_str(), 1);
+  ::setenv("FAKE_RUN_HOLD_0001", release1.c_str(), 1);
   ::setenv("SWEEP_DRIVER_SHARD", "0/1", 1);
-  ChildProcess first({SWEEP_DRIVER, (dir_ / "s.yaml").string(), out().string(), "1", SWEEP_FAKE_RUNNER},
-                     dir_ / "driver.log");
+  const std::vector<std::string> argv = {SWEEP_DRIVER, (dir_ / "s.yaml").string(), out().string(),
+                                         "1", SWEEP_FAKE_RUNNER};
+  std::optional<ChildProcess> a(std::in_place, argv, dir_ / "a.log");
+  const bool a_holds_0 = refshape::testing::WaitUntil(
+      [&] { return CountPrefix(log_, "writing 0000") == 1; }, kGuardSeconds);
+  std::optional<ChildProcess> b;
+  if (a_holds_0) b.emplace(argv, dir_ / "b.log");
   ::unsetenv("SWEEP_DRIVER_SHARD");
-  for (int k = 0; k < 1000 && CountPrefix(log_, "start 0000") == 0; ++k) ::usleep(10000);
-  ASSERT_EQ(CountPrefix(log_, "start 0000"), 1);
-  SweepOptions again = Options(SweepAction::kShard, "0/1");
-  again.jobs = 1;
-  std::string err;
-  EXPECT_EQ(Run(again, &err), kSweepExitOk) << err;
-  EXPECT_NE(err.find("run 0000 is being computed by another process (pid " + std::to_string(first.pid())),
-            std::string::npos)
-      << err;
-  std::optional<ChildExit> e;
-  for (int k = 0; k < 1000 && !(e = first.Poll()); ++k) ::usleep(10000);
-  ASSERT_TRUE(e.has_value());
-  EXPECT_EQ(e->code, kSweepExitOk) << ReadText(dir_ / "driver.log");
+  ::unsetenv("FAKE_RUN_HOLD_0000");
+  ::unsetenv("FAKE_RUN_HOLD_0001");
+  ASSERT_TRUE(a_holds_0) << ReadText(log_);
+  ASSERT_TRUE(refshape::testing::WaitUntil([&] { return CountPrefix(log_, "writing 0001") == 1; },
+                                           kGuardSeconds))
+      << ReadText(log_) << ReadText(dir_ / "b.log");
+  WriteText(release0, "");
+  std::optional<ChildExit> ea, eb;
+  ASSERT_TRUE(
+      refshape::testing::WaitUntil([&] { return (ea = a->Poll()).has_value(); }, kGuardSeconds))
+      << ReadText(dir_ / "a.log");
+  EXPECT_FALSE(b->Poll().has_value());  // still holding 0001
+  WriteText(release1, "");
+  ASSERT_TRUE(
+      refshape::testing::WaitUntil([&] { return (eb = b->Poll()).has_value(); }, kGuardSeconds))
+      << ReadText(dir_ / "b.log");
+  const std::string a_log = ReadText(dir_ / "a.log"), b_log = ReadText(dir_ / "b.log");
+  EXPECT_EQ(ea->code, kSweepExitOk) << a_log;
+  EXPECT_EQ(eb->code, kSweepExitOk) << b_log;
   EXPECT_EQ(CountPrefix(log_, "start 0000"), 1);
   EXPECT_EQ(CountPrefix(log_, "start 0001"), 1);
-  const std::string child_log = ReadText(dir_ / "driver.log");
-  EXPECT_TRUE(child_log.find("run 0001 is being computed by another process") != std::string::npos ||
-              err.find("run 0001 is being computed by another process") != std::string::npos)
-      << child_log << "\n---\n" << err;
+  EXPECT_NE(
+      b_log.find("run 0000 is being computed by another process (pid " + std::to_string(a->pid())),
+      std::string::npos)
+      << b_log;
+  EXPECT_NE(
+      a_log.find("run 0001 is being computed by another process (pid " + std::to_string(b->pid())),
+      std::string::npos)
+      << a_log;
+  EXPECT_NE(a_log.find("1 left to the process computing them"), std::string::npos) << a_log;
+  EXPECT_NE(b_log.find("1 left to the process computing them"), std::string::npos) << b_log;
   std::string names;
   for (const auto& entry : fs::directory_iterator(out() / "runs")) names += entry.path().filename().string() + " ";
   EXPECT_EQ(names.find(".claim-"), std::string::npos) << names;  // both released theirs
+  std::string err;
   EXPECT_EQ(Run(Options(SweepAction::kMerge), &err), kSweepExitOk) << err;
   EXPECT_EQ(err.find("computed twice"), std::string::npos) << err;
 }
