@@ -74,23 +74,32 @@ ChildProcess::ChildProcess(const std::function<int()>& body, const std::filesyst
   std::cout.flush();
   std::cerr.flush();
   std::fflush(nullptr);
+  // Every signal is blocked across the fork: one sent to the new child before it has reset its
+  // dispositions would otherwise run the parent's handler there (a stop request that
+  // ResetStopStateAfterFork then erases: the run would go on to its end). Blocked, it stays
+  // pending until the child unblocks with default dispositions, and then acts as it would on a
+  // fresh process; the parent's own signals wait until it restores its mask.
+  sigset_t all, parent_mask;
+  sigfillset(&all);
+  ::pthread_sigmask(SIG_SETMASK, &all, &parent_mask);
   const pid_t pid = ::fork();
   if (pid < 0) {
     const int err = errno;
+    ::pthread_sigmask(SIG_SETMASK, &parent_mask, nullptr);
     ::close(fd);
     throw std::runtime_error(std::string("fork failed (") + std::strerror(err) + ")");
   }
   if (pid == 0) {
     ::setpgid(0, 0);
-    sigset_t none;
-    sigemptyset(&none);
-    ::sigprocmask(SIG_SETMASK, &none, nullptr);
     struct sigaction dfl {};
     dfl.sa_handler = SIG_DFL;
     sigemptyset(&dfl.sa_mask);
     for (int sig = 1; sig < NSIG; ++sig)
       if (sig != SIGKILL && sig != SIGSTOP) ::sigaction(sig, &dfl, nullptr);
     io::ResetStopStateAfterFork();
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
     const int null = ::open("/dev/null", O_RDONLY);
     if (null >= 0) {
       ::dup2(null, STDIN_FILENO);
@@ -113,6 +122,7 @@ ChildProcess::ChildProcess(const std::function<int()>& body, const std::filesyst
     std::fflush(nullptr);
     ::_exit(rc & 0xff);
   }
+  ::pthread_sigmask(SIG_SETMASK, &parent_mask, nullptr);
   // Also here: the parent may signal the group before the child has run setpgid.
   ::setpgid(pid, pid);
   ::close(fd);
