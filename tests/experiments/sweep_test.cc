@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,8 +15,9 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <set>
 #include <optional>
+#include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -113,8 +115,53 @@ class FakeEnv {
                           "FAKE_RUN_LINGER_MS", "FAKE_RUN_SILENT_SLEEP_MS", "FAKE_RUN_SEED_METRIC",
                           "FAKE_RUN_FAIL_SEED", "FAKE_RUN_DIVERGE_SEED"})
       ::unsetenv(v);
+    std::vector<std::string> holds;  // FAKE_RUN_HOLD_<NAME>
+    for (char** e = environ; *e; ++e)
+      if (std::string v = *e; v.rfind("FAKE_RUN_HOLD_", 0) == 0)
+        holds.push_back(v.substr(0, v.find('=')));
+    for (const std::string& v : holds) ::unsetenv(v.c_str());
   }
 };
+
+// A guard against a real hang, never what a test measures: each wait ends on an event (a line in
+// the fake's log, a process's exit), which a loaded or sanitized host only delays.
+constexpr double kGuardSeconds = 120.0;
+
+// Polls `ready` every 5 ms until it holds (true) or `seconds` passed (false).
+bool WaitUntilTrue(const std::function<bool()>& ready, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    if (ready()) return true;
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+// The CPU seconds (user + system) the process `pid` has used; -1 if it cannot be read.
+double CpuSecondsOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  if (!std::getline(in, stat)) return -1.0;
+  const std::size_t close = stat.rfind(')');
+  if (close == std::string::npos) return -1.0;
+  std::istringstream rest(stat.substr(close + 1));
+  std::string field;
+  unsigned long long utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && (rest >> field); ++i) {
+    if (i == 14) utime = std::stoull(field);
+    if (i == 15) stime = std::stoull(field);
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+// Whether the process `pid` still runs (a zombie has ended).
+bool ProcessRuns(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  if (!std::getline(in, stat)) return false;
+  const std::size_t close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
+}
 
 std::string RunName(std::size_t i) {
   char name[24];
@@ -315,10 +362,10 @@ TEST_F(SweepTest, ACrashingRunIsRecordedWithItsSignal) {
 TEST_F(SweepTest, ARunOverTheTimeoutIsKilledEvenIfItIgnoresSigterm) {
   SweepFile("[999, 5]", "", "timeout: 0.3\n");
   FakeEnv env(log_, 0, 0, /*ignore_term=*/true);
-  const auto t0 = std::chrono::steady_clock::now();
+  // The run ignores SIGTERM and never ends by itself: that the sweep returns at all, with the
+  // timeout as the run's status, is the SIGKILL after the grace period (no wall-clock bound).
   ASSERT_EQ(RunSweep(Options()), kSweepExitRunsFailed);
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(took, 3.0);  // 0.3 s timeout + 0.3 s grace, then SIGKILL
+  for (pid_t pid : UnfinishedRuns(log_)) EXPECT_FALSE(ProcessRuns(pid)) << pid;
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].at("status"), "failed: timeout after 0.3 s: fake_runner: k = 999, v = 0.1");
@@ -393,10 +440,8 @@ TEST_F(SweepTest, ForkRunnerKillsAChildOverTheTimeoutEvenIfItIgnoresSigterm) {
   SweepOptions o = Options();
   o.runner = "fork";
   o.run_point = CallFake;
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(RunSweep(o), kSweepExitRunsFailed);
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(took, 3.0);
+  ASSERT_EQ(RunSweep(o), kSweepExitRunsFailed);  // returns at all: the child was SIGKILLed (above)
+  for (pid_t pid : UnfinishedRuns(log_)) EXPECT_FALSE(ProcessRuns(pid)) << pid;
   const std::vector<Row> rows = ReadSummary(out() / "summary.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].at("status"), "failed: timeout after 0.3 s: fake_runner: k = 999, v = 0.1");
@@ -445,7 +490,7 @@ TEST_F(SweepTest, AForkedChildStartsWithoutTheParentsStopStateAndTemporaries) {
         return (io::StopRequested() ? 10 : 0) + (::getpgrp() == ::getpid() ? 0 : 20) + 7;
       },
       dir_ / "child.log");
-  const std::optional<ChildExit> e = WaitForChild(child, 10.0);
+  const std::optional<ChildExit> e = WaitForChild(child, kGuardSeconds);
   ASSERT_TRUE(e);
   EXPECT_FALSE(e->signaled);
   EXPECT_EQ(e->code, 7);
@@ -460,18 +505,45 @@ TEST_F(SweepTest, AForkedChildStartsWithoutTheParentsStopStateAndTemporaries) {
   EXPECT_FALSE(io::StopRequested());
 }
 
+// A signal sent at once, before the child has had a chance to run (the sweep's stop right after
+// it launched a run), is not caught by the parent's handler inherited across the fork (a stop
+// request the child would then forget, running its point to the end): SIGTERM's default action
+// ends the child. Many times, since the window is at the child's very start.
+TEST_F(SweepTest, ASignalRightAfterTheForkEndsTheChildByItsDefaultAction) {
+  io::StopSignalGuard guard(io::SecondSignal::kCount);
+  for (int i = 0; i < 50; ++i) {
+    ChildProcess child(
+        [] {
+          for (int k = 0; k < 100; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          return 0;  // 10 s: only if SIGTERM was lost
+        },
+        dir_ / "child.log");
+    child.Signal(SIGTERM);
+    const std::optional<ChildExit> e = WaitForChild(child, kGuardSeconds);
+    ASSERT_TRUE(e) << i;
+    ASSERT_TRUE(e->signaled) << "child " << i << " ran to its end: exit " << e->code;
+    ASSERT_EQ(e->code, SIGTERM) << i;
+  }
+  EXPECT_FALSE(io::StopRequested());  // sent to the children's groups only
+}
+
 // The parent's SIGTERM handler (a StopSignalGuard) is not the child's: SIGTERM ends it.
 TEST_F(SweepTest, AForkedChildHasDefaultSignalDispositions) {
   io::StopSignalGuard guard(io::SecondSignal::kCount);
+  // The child says when it is set up (a signal before that would test the fork, not the child);
+  // then it waits far longer than any host needs, and only SIGTERM's default action ends it early.
   ChildProcess child(
       [] {
-        for (int i = 0; i < 1000; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        std::printf("ready\n");
+        std::fflush(stdout);
+        for (int i = 0; i < 3000; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
         return 0;
       },
       dir_ / "child.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(
+      WaitUntilTrue([&] { return ReadText(dir_ / "child.log") == "ready\n"; }, kGuardSeconds));
   child.Signal(SIGTERM);
-  const std::optional<ChildExit> e = WaitForChild(child, 5.0);
+  const std::optional<ChildExit> e = WaitForChild(child, kGuardSeconds);
   ASSERT_TRUE(e);
   EXPECT_TRUE(e->signaled);
   EXPECT_EQ(e->code, SIGTERM);
@@ -489,7 +561,7 @@ TEST_F(SweepTest, AForkedChildsExitLeavesTheSweepsLockHeld) {
         return other.TryLock() ? 1 : 0;  // excluded, as any other process is
       },
       dir_ / "child.log");
-  const std::optional<ChildExit> e = WaitForChild(child, 10.0);
+  const std::optional<ChildExit> e = WaitForChild(child, kGuardSeconds);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->Describe(), "exit code 0");
   FolderLock after(dir_);
@@ -579,12 +651,15 @@ TEST_F(SweepTest, BadPointsStopTheSweepBeforeAnyRun) {
 
 TEST_F(SweepTest, SigtermStopsTheSweepLeavingAConsistentFolder) {
   SweepFile("[5, 999, 10, 20, 40]");
-  FakeEnv env(log_, 150, 0, /*ignore_term=*/true);  // the hung run needs the SIGKILL
+  FakeEnv env(log_, 0, 0, /*ignore_term=*/true);  // the hung run needs the SIGKILL
+  // Run 0002 (started when 0000 is done) is held until killed: with 0001 hung, no slot frees, so
+  // whenever the signal comes, 0003 and 0004 cannot have started.
+  ::setenv("FAKE_RUN_HOLD_0002", (dir_ / "never").c_str(), 1);
   std::unique_ptr<ChildProcess> sweep = StartDriver(2);
-  ASSERT_TRUE(WaitForLine("start 0001", 1, 10.0));
-  ASSERT_TRUE(WaitForLine("done 0000", 1, 10.0));
+  ASSERT_TRUE(WaitForLine("start 0001", 1, kGuardSeconds));
+  ASSERT_TRUE(WaitForLine("done 0000", 1, kGuardSeconds));
   ::kill(sweep->pid(), SIGTERM);
-  const std::optional<ChildExit> e = WaitFor(*sweep, 10.0);
+  const std::optional<ChildExit> e = WaitFor(*sweep, kGuardSeconds);
   ASSERT_TRUE(e.has_value());
   EXPECT_FALSE(e->signaled);
   EXPECT_EQ(e->code, kSweepExitInterrupted) << ReadText(dir_ / "driver.log");
@@ -604,12 +679,14 @@ TEST_F(SweepTest, SigtermStopsTheSweepLeavingAConsistentFolder) {
     }
   }
   EXPECT_FALSE(HasPartials(out() / "runs"));
-  // Nothing launched after the stop, and no run left going (the fake's runs take 150 ms).
-  const int started = CountLines(log_, "start"), done = CountLines(log_, "done");
-  EXPECT_LT(started, 5);
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  EXPECT_EQ(CountLines(log_, "start"), started);
-  EXPECT_EQ(CountLines(log_, "done"), done);
+  // Nothing launched after the stop, and no run left going: each run that started and did not
+  // finish has ended (the hung and the held one ignore SIGTERM: SIGKILLed after the grace).
+  EXPECT_LE(CountLines(log_, "start"), 3);
+  EXPECT_EQ(CountLines(log_, "start 0003"), 0);
+  EXPECT_EQ(CountLines(log_, "done"), 1);
+  const std::vector<pid_t> unfinished = UnfinishedRuns(log_);
+  EXPECT_GE(unfinished.size(), 1u);
+  for (pid_t pid : unfinished) EXPECT_FALSE(ProcessRuns(pid)) << pid;
 }
 
 // Ctrl-C of a sweep (issue 16): a run that had finished writing when the SIGTERM reached it was
@@ -618,13 +695,14 @@ TEST_F(SweepTest, SigtermStopsTheSweepLeavingAConsistentFolder) {
 TEST_F(SweepTest, SigtermAfterARunFinishedWritingKeepsItOkAndLeavesNoEmptyLog) {
   SweepFile("[5, 555, 10]");
   FakeEnv env(log_, 0);
-  ::setenv("FAKE_RUN_LINGER_MS", "5000", 1);        // run 0000: folder in place, then lingers
-  ::setenv("FAKE_RUN_SILENT_SLEEP_MS", "5000", 1);  // run 0001: silent until killed
+  // Both far longer than a loaded host needs to get here: only the SIGTERM ends them.
+  ::setenv("FAKE_RUN_LINGER_MS", "120000", 1);        // run 0000: folder in place, then lingers
+  ::setenv("FAKE_RUN_SILENT_SLEEP_MS", "120000", 1);  // run 0001: silent until killed
   std::unique_ptr<ChildProcess> sweep = StartDriver(2);
-  ASSERT_TRUE(WaitForLine("done 0000", 1, 10.0));
-  ASSERT_TRUE(WaitForLine("start 0001", 1, 10.0));
+  ASSERT_TRUE(WaitForLine("done 0000", 1, kGuardSeconds));
+  ASSERT_TRUE(WaitForLine("start 0001", 1, kGuardSeconds));
   ::kill(sweep->pid(), SIGTERM);
-  const std::optional<ChildExit> e = WaitFor(*sweep, 10.0);
+  const std::optional<ChildExit> e = WaitFor(*sweep, kGuardSeconds);
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->code, kSweepExitInterrupted);
   const std::string said = ReadText(dir_ / "driver.log");
@@ -660,21 +738,32 @@ TEST_F(SweepTest, SigtermAfterARunFinishedWritingKeepsItOkAndLeavesNoEmptyLog) {
 
 TEST_F(SweepTest, SigkillOfTheSweepThenRestartCompletesEveryPointExactlyOnce) {
   SweepFile("[1, 2, 3, 4, 5, 6, 8, 9]");
-  FakeEnv env(log_, 800);  // each orphan has most of 0.8 s left when the restart begins
+  FakeEnv env(log_, 0);
+  // Runs 0002 and 0003 are held until the restarted sweep has seen them running (released below).
+  const fs::path release = dir_ / "release";
+  ::setenv("FAKE_RUN_HOLD_0002", release.c_str(), 1);
+  ::setenv("FAKE_RUN_HOLD_0003", release.c_str(), 1);
   std::unique_ptr<ChildProcess> first = StartDriver(2);
-  // Kill it while runs are in flight: two finished, the next two started.
-  ASSERT_TRUE(WaitForLine("done", 2, 20.0));
-  ASSERT_TRUE(WaitForLine("start", 4, 20.0));
+  // Kill it while runs are in flight: two finished, the next two held.
+  ASSERT_TRUE(WaitForLine("done", 2, kGuardSeconds));
+  ASSERT_TRUE(WaitForLine("writing 0002", 1, kGuardSeconds));
+  ASSERT_TRUE(WaitForLine("writing 0003", 1, kGuardSeconds));
   ::kill(first->pid(), SIGKILL);
-  const std::optional<ChildExit> e1 = WaitFor(*first, 5.0);
+  const std::optional<ChildExit> e1 = WaitFor(*first, kGuardSeconds);
   ASSERT_TRUE(e1 && e1->signaled && e1->code == SIGKILL);
-  const int done_at_kill = CountLines(log_, "done");
-  EXPECT_LT(done_at_kill, 8);
+  EXPECT_EQ(CountLines(log_, "done"), 2);
+  EXPECT_EQ(CountLines(log_, "start"), 4);
 
-  // Restarted at once: its orphaned runs are still going; it waits for them and keeps their
-  // results.
+  // Restarted: its orphaned runs are still going; it waits for them and keeps their results.
   std::unique_ptr<ChildProcess> second = StartDriver(2);
-  const std::optional<ChildExit> e2 = WaitFor(*second, 20.0);
+  EXPECT_TRUE(WaitUntilTrue(
+      [&] {
+        return ReadText(dir_ / "driver.log").find("are still running; waiting for them to end") !=
+               std::string::npos;
+      },
+      kGuardSeconds));
+  WriteText(release, "");
+  const std::optional<ChildExit> e2 = WaitFor(*second, kGuardSeconds);
   ASSERT_TRUE(e2.has_value());
   EXPECT_EQ(e2->code, kSweepExitOk) << ReadText(dir_ / "driver.log");
   EXPECT_NE(ReadText(dir_ / "driver.log").find("are still running; waiting for them to end"),
@@ -694,21 +783,24 @@ TEST_F(SweepTest, SigkillOfTheSweepAndItsRunsWhileWritingThenRestartRedoesThoseR
   const std::vector<double> k = {1, 2, 3, 4, 5, 6};
   SweepFile("[1, 2, 3, 4, 5, 6]");
   FakeEnv env(log_, 0);
-  ::setenv("FAKE_RUN_WRITE_PAUSE_MS", "600", 1);
+  // Runs 0002 and 0003 stop between their data files and the manifest until they are killed.
+  ::setenv("FAKE_RUN_HOLD_0002", (dir_ / "never").c_str(), 1);
+  ::setenv("FAKE_RUN_HOLD_0003", (dir_ / "never").c_str(), 1);
   std::unique_ptr<ChildProcess> first = StartDriver(2);
-  ASSERT_TRUE(WaitForLine("done", 2, 20.0));
-  ASSERT_TRUE(WaitForLine("writing", 4, 20.0));  // runs 2 and 3 are inside their pause
+  ASSERT_TRUE(WaitForLine("done", 2, kGuardSeconds));
+  ASSERT_TRUE(WaitForLine("writing", 4, kGuardSeconds));  // runs 2 and 3 are held half-written
   ::kill(first->pid(), SIGKILL);
-  ASSERT_TRUE(WaitFor(*first, 5.0).has_value());
+  ASSERT_TRUE(WaitFor(*first, kGuardSeconds).has_value());
   int killed = 0;
   for (pid_t pid : UnfinishedRuns(log_)) killed += ::kill(pid, SIGKILL) == 0 ? 1 : 0;
-  ASSERT_GE(killed, 1);
+  ASSERT_EQ(killed, 2);
   EXPECT_TRUE(HasPartials(out() / "runs"));  // the half-written folders are there
   const int done_before = CountLines(log_, "done"), started_before = CountLines(log_, "start");
 
-  ::setenv("FAKE_RUN_WRITE_PAUSE_MS", "0", 1);
+  ::unsetenv("FAKE_RUN_HOLD_0002");  // the restart's runs of them go through
+  ::unsetenv("FAKE_RUN_HOLD_0003");
   std::unique_ptr<ChildProcess> second = StartDriver(2);
-  const std::optional<ChildExit> e2 = WaitFor(*second, 20.0);
+  const std::optional<ChildExit> e2 = WaitFor(*second, kGuardSeconds);
   ASSERT_TRUE(e2.has_value());
   EXPECT_EQ(e2->code, kSweepExitOk) << ReadText(dir_ / "driver.log");
   for (std::size_t i = 0; i < k.size(); ++i)
@@ -721,9 +813,11 @@ TEST_F(SweepTest, SigkillOfTheSweepAndItsRunsWhileWritingThenRestartRedoesThoseR
 
 TEST_F(SweepTest, ASecondSweepOnABusyFolderIsRefused) {
   SweepFile("[5, 10]");
-  FakeEnv env(log_, 400);
+  FakeEnv env(log_, 0);
+  // Its first run is held until the second sweep has been refused: the folder is busy throughout.
+  ::setenv("FAKE_RUN_HOLD_0000", (dir_ / "release").c_str(), 1);
   std::unique_ptr<ChildProcess> first = StartDriver(1);
-  ASSERT_TRUE(WaitForLine("start 0000", 1, 10.0));
+  ASSERT_TRUE(WaitForLine("start 0000", 1, kGuardSeconds));
   try {
     RunSweep(Options());
     ADD_FAILURE() << "two sweeps ran on one folder";
@@ -733,9 +827,11 @@ TEST_F(SweepTest, ASecondSweepOnABusyFolderIsRefused) {
               std::string::npos)
         << e.what();
   }
-  const std::optional<ChildExit> e = WaitFor(*first, 10.0);
+  WriteText(dir_ / "release", "");
+  const std::optional<ChildExit> e = WaitFor(*first, kGuardSeconds);
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->code, kSweepExitOk);
+  EXPECT_EQ(CountLines(log_, "start"), 2);  // the refused sweep ran nothing
 }
 
 // A complete sweep whose run 0001 is damaged afterwards, then resumed: the damage is reported on
@@ -923,6 +1019,7 @@ TEST_F(SweepTest, TheRecordIsThePlanAndAnOldFormatRecordOfTheSamePointsIsAccepte
 // run has started and it has run for a while; also returns the seconds to the first run's start.
 struct DriverMeasure {
   double first_run_s = -1;
+  double first_run_cpu_s = -1;  // the driver's CPU seconds (user + system) by then
   long hwm_kb = -1;
 };
 
@@ -944,9 +1041,10 @@ class StreamingSweepTest : public SweepTest {
                          SWEEP_FAKE_RUNNER, "0.3"},
                         dir_ / (name + ".driver.log"));
     DriverMeasure m;
-    while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(kGuardSeconds)) {
       if (CountLines(log, "start") >= 1) {
         m.first_run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        m.first_run_cpu_s = CpuSecondsOf(driver.pid());
         break;
       }
       if (driver.Poll()) break;
@@ -957,7 +1055,7 @@ class StreamingSweepTest : public SweepTest {
     for (std::string line; std::getline(status, line);)
       if (line.rfind("VmHWM:", 0) == 0) m.hwm_kb = std::stol(line.substr(6));
     driver.Signal(SIGTERM);
-    std::optional<ChildExit> e = WaitFor(driver, 30);
+    std::optional<ChildExit> e = WaitFor(driver, kGuardSeconds);
     EXPECT_TRUE(e.has_value());
     if (e) {
       EXPECT_EQ(e->code, kSweepExitInterrupted) << ReadText(dir_ / (name + ".driver.log"));
@@ -981,13 +1079,18 @@ constexpr bool kUnderAddressSanitizer = false;
 TEST_F(StreamingSweepTest, AMillionPointsStartAtOnceInTheMemoryOfAThousand) {
   const DriverMeasure small = Measure(10, "small");     // 1e3 points
   const DriverMeasure large = Measure(100, "large");  // 1e6 points
-  std::printf("first run after %.3f s (1e3 points), %.3f s (1e6); VmHWM %ld kB, %ld kB\n",
-              small.first_run_s, large.first_run_s, small.hwm_kb, large.hwm_kb);
-  ASSERT_GE(small.first_run_s, 0.0);
-  ASSERT_GE(large.first_run_s, 0.0);
+  std::printf(
+      "first run after %.3f s, %.3f s of CPU (1e3 points), %.3f s, %.3f s of CPU (1e6); "
+      "VmHWM %ld kB, %ld kB\n",
+      small.first_run_s, small.first_run_cpu_s, large.first_run_s, large.first_run_cpu_s,
+      small.hwm_kb, large.hwm_kb);
+  ASSERT_GE(small.first_run_cpu_s, 0.0);
+  ASSERT_GE(large.first_run_cpu_s, 0.0);
   // Planning does not depend on the number of points (the old engine resolved and wrote every
   // point first: minutes for 1e6). 300 axis values are checked up front, a few ms each.
-  EXPECT_LT(large.first_run_s, 5.0);
+  // The driver's CPU time, not the wall clock: a loaded host delays the driver, it does not make
+  // it plan more.
+  EXPECT_LT(large.first_run_cpu_s, 5.0);
   ASSERT_GT(small.hwm_kb, 0);
   ASSERT_GT(large.hwm_kb, 0);
   // Under AddressSanitizer freed memory sits in its quarantine (256 MB) instead of being reused, so
