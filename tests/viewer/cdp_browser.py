@@ -126,6 +126,18 @@ class Browser:
             time.sleep(0.1)
         raise RuntimeError("the page was not ready within %.0f s: %s" % (timeout, url))
 
+    def wait_until(self, expression, timeout=60.0):
+        """Evaluates `expression` every 20 ms until it is true; its value. The timeout is a guard
+        against a page that never gets there, not a measure: a loaded host only delays it."""
+        deadline = time.monotonic() + timeout
+        while True:
+            value = self.evaluate(expression)
+            if value:
+                return value
+            if time.monotonic() > deadline:
+                raise RuntimeError("not true within %.0f s: %s" % (timeout, expression))
+            time.sleep(0.02)
+
     def evaluate(self, expression, await_promise=False, timeout=60.0):
         r = self.send("Runtime.evaluate", {"expression": expression, "returnByValue": True,
                                             "awaitPromise": await_promise}, timeout=timeout)

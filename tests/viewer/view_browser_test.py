@@ -366,7 +366,7 @@ def main():
         # The slider: moved as a user moves it (its value, then an input event).
         browser.evaluate("(() => { const s = document.getElementById('time'); s.value = '3.5'; "
                          "s.dispatchEvent(new Event('input')); })()")
-        time.sleep(0.3)
+        browser.wait_until("Math.abs(window.refshapeViewer.state().t - 3.5) < 1e-9")
         s = browser.evaluate("window.refshapeViewer.state()")
         check(abs(s["t"] - 3.5) < 1e-9 and s["rows"][0] >= 0 and abs(runs[0].t[s["rows"][0]] - 3.5) < 1e-6,
               "the slider sets the time (3.5 s) and the series row shown (%d)" % s["rows"][0])
@@ -380,9 +380,10 @@ def main():
         browser.evaluate("window.refshapeViewer.setTime(%r); window.refshapeViewer.setCamera('contact')" % t_peak)
         png, _ = browser.screenshot()
         open(os.path.join(shots, "overlay.png"), "wb").write(png)
-        # Playing for a moment moves the time on.
+        # Playing moves the time on: waited for (animation frames come late on a loaded host), not
+        # given a fixed time.
         browser.evaluate("window.refshapeViewer.setTime(0.5); window.refshapeViewer.play()")
-        time.sleep(0.6)
+        browser.wait_until("window.refshapeViewer.state().t > 0.5")
         s = browser.evaluate("window.refshapeViewer.pause(), window.refshapeViewer.state()")
         check(s["t"] > 0.5 and not s["playing"], "play moves the time on (to %.3f s)" % s["t"])
         errors = browser.errors()
