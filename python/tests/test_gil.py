@@ -1,53 +1,80 @@
-"""run() and sweep() release the GIL: a Python thread keeps going while they run."""
+"""run() and sweep() release the GIL: a Python thread runs while they do.
+
+Shown without any rate or time threshold, so that a loaded host cannot fail it. The switch interval
+is made longer than the test: the interpreter then never takes the GIL from the thread holding it,
+and a probe thread can run only when the caller gives the GIL up. The caller sets a flag just before
+the module's call and clears it just after, with nothing between that could release the GIL (the
+module's functions are called directly, not through the wrappers, whose file I/O would). So the
+probe sees the flag set only if the call itself released the GIL: held for the whole call, it never
+does, however long the test; released, it does as soon as the OS schedules the probe during a call.
+The calls are repeated until it has; the 60 s guard is reached only if the GIL is held."""
+import json
 import os
+import sys
 import threading
 import time
 
 import refshape
+from refshape import _refshape
 from conftest import SHORT, WOOD
 
-
-MIN_SECONDS = 0.3  # the calls are repeated until this long, on a fast host too
-
-
-def _count_while(fn):
-    """Calls fn(i) for i = 0, 1, ... until MIN_SECONDS have passed, while a Python thread counts
-    1 ms sleeps. Returns (the thread's count during the calls, their seconds, the number of calls)."""
-    stop = threading.Event()
-    ticks = [0]
-
-    def spin():
-        while not stop.is_set():
-            ticks[0] += 1
-            time.sleep(0.001)
-
-    th = threading.Thread(target=spin)
-    th.start()
-    time.sleep(0.05)
-    before = ticks[0]
-    start = time.monotonic()
-    calls = 0
-    while time.monotonic() - start < MIN_SECONDS:
-        fn(calls)
-        calls += 1
-    took = time.monotonic() - start
-    during = ticks[0] - before
-    stop.set()
-    th.join()
-    return during, took, calls
+GUARD_SECONDS = 60.0  # only a GIL held through the calls gets here
 
 
-# Holding the GIL for a whole call would leave the thread about one iteration per call (the
-# interpreter hands it over between calls); released, it counts about one per 1-2 ms throughout (asked: one per 10 ms, for a loaded host).
-def _assert_thread_ran(during, took, calls):
-    assert during >= max(3 * calls, 0.1 * took / 0.001), (during, took, calls)
+def _seen_during(call):
+    """Repeats call(i) for i = 0, 1, ... until a probe thread has run while a call was under way,
+    or GUARD_SECONDS passed. Returns (how many times the probe ran during the calls, the calls)."""
+    state = {"in_call": False, "seen": 0, "stop": False}
+
+    def probe():
+        while not state["stop"]:
+            if state["in_call"]:
+                state["seen"] += 1
+            time.sleep(0.001)  # gives the GIL up; taking it back needs the caller to release it
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    th = threading.Thread(target=probe)
+    try:
+        th.start()
+        start = time.monotonic()
+        calls = 0
+        while state["seen"] == 0 and time.monotonic() - start < GUARD_SECONDS:
+            state["in_call"] = True
+            call(calls)
+            state["in_call"] = False
+            calls += 1
+    finally:
+        state["in_call"] = False
+        state["stop"] = True
+        th.join()
+        sys.setswitchinterval(interval)
+    return state["seen"], calls
 
 
 def test_run_releases_the_gil():
-    _assert_thread_ran(*_count_while(lambda i: refshape.run(WOOD, dict(SHORT, duration=1.5))))
+    sc = refshape.Scenario(WOOD, dict(SHORT, duration=1.5))
+    seen, calls = _seen_during(lambda i: _refshape._run(sc, None, None))
+    assert seen > 0, "no Python thread ran during %d runs" % calls
 
 
 def test_sweep_releases_the_gil(tmpdir_path):
     spec = {"base": WOOD, "set": dict(SHORT, duration=1.0), "axes": [{"key": "strategy.shaper.k", "values": [20, 50]}]}
-    _assert_thread_ran(*_count_while(
-        lambda i: refshape.sweep(spec, out=os.path.join(tmpdir_path, "s%d" % i), jobs=1)))
+    path = os.path.join(tmpdir_path, "s.yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(spec, f)
+    seen, calls = _seen_during(
+        lambda i: _refshape._sweep(path, os.path.join(tmpdir_path, "s%d" % i), 1, False, "fork", refshape._cli()))
+    assert seen > 0, "no Python thread ran during %d sweeps" % calls
+
+
+def test_a_call_holding_the_gil_is_seen_as_such():
+    """The check can fail: a C call that keeps the GIL (a large factorial) is never seen."""
+    global GUARD_SECONDS
+    guard, GUARD_SECONDS = GUARD_SECONDS, 1.0
+    try:
+        import math
+        seen, calls = _seen_during(lambda i: math.factorial(20000))
+    finally:
+        GUARD_SECONDS = guard
+    assert seen == 0 and calls > 0, (seen, calls)
