@@ -52,7 +52,7 @@ check() {  # check DESCRIPTION COMMAND...
   fi
 }
 
-# Waits (at most `3` seconds) until `test ARGS` holds.
+# Waits (at most `$1` seconds: a guard against a hang, generous for a loaded host) until `ARGS` holds.
 wait_until() {
   local limit=$1
   shift
@@ -87,7 +87,7 @@ EOS
 sweep_file locks "10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150, 160" 30
 "$EXE" sweep locks.yaml --out locks-local --jobs 2 2>locks-local.err
 on ctl "$EXE" sweep locks.yaml --out locks --engine slurm --tasks 2 --sbatch=--cpus-per-task=2 2>locks-submit.err
-check "two shards running on node1 and node2" wait_until 60 holders_on_both locks
+check "two shards running on node1 and node2" wait_until 300 holders_on_both locks
 rc2=0; on node2 "$EXE" sweep locks.yaml --out locks --merge 2>locks-merge-node2.err || rc2=$?
 rcc=0; on ctl "$EXE" sweep locks.yaml --out locks --merge 2>locks-merge-ctl.err || rcc=$?
 check "the shards still ran after both merges (else the points are too short to test the lock)" holders_on_both locks
@@ -98,7 +98,7 @@ check "both name the shard on node2" grep -q 'shard [01]/2 on node2 (pid' locks-
 check "neither names the finished plan" bash -c "! grep -q 'slurm submission' locks-merge-node2.err locks-merge-ctl.err"
 check "node2 and ctl say the same" test "$(message locks-merge-node2.err | sed 's/ \[another host[^]]*\]//g')" = \
   "$(message locks-merge-ctl.err | sed 's/ \[another host[^]]*\]//g')"
-check "the array and its merge end" wait_until 90 jobs_done locks
+check "the array and its merge end" wait_until 600 jobs_done locks
 check "16 ok rows, the local summary byte for byte" cmp locks/summary.csv locks-local/summary.csv
 check "no holder left" test -z "$(ls -A locks/.sweep.holders)"
 echo "slurm-hosts-test: part 1 in $((SECONDS - T0)) s"
@@ -140,7 +140,7 @@ sweep_file dead "10, 20, 30, 40" 60
 on ctl "$EXE" sweep dead.yaml --out dead --plan 2>/dev/null
 on node1 "$EXE" sweep dead.yaml --out dead --shard 0/1 --jobs 1 2>dead-node1.err &
 BG+=($!)
-check "node1's shard is running point 0" wait_until 60 has_file 'dead/runs/.claim-0000.*'
+check "node1's shard is running point 0" wait_until 300 has_file 'dead/runs/.claim-0000.*'
 # node1 dies: every refshape process on it is killed at once.
 for pid in $(ip netns pids refshape-node1); do
   [[ $(cat /proc/"$pid"/comm 2>/dev/null) == refshape ]] && kill -KILL "$pid" 2>/dev/null || true

@@ -48,11 +48,11 @@ check() {  # check DESCRIPTION COMMAND...
 wait_jobs() {
   local ids
   ids=$(awk '{print $2}' "$1/slurm/jobs.txt" | paste -sd,)
-  for _ in $(seq 600); do
+  for _ in $(seq 3000); do  # a guard against a hang (600 s), never reached on a loaded host
     [[ -z $(squeue -h -j "$ids" 2>/dev/null) ]] && return 0
     sleep 0.2
   done
-  echo "slurm-test: jobs $ids did not end in 120 s" >&2
+  echo "slurm-test: jobs $ids did not end in 600 s" >&2
   return 1
 }
 
@@ -87,16 +87,18 @@ check "timing.csv beside it, 12 rows with a wall time" \
 echo "slurm-test: part 1 in $((SECONDS - T0)) s"
 
 # ---- 2. a task cancelled while it runs; the same command again completes exactly what is missing
+# 30 s simulated a point (~0.5 s on an idle core, not 0.04 s): the task is still at its two points
+# when scancel reaches it, on a fast idle host too.
 cat >cancel.yaml <<EOF
 base: $WOOD
-set: {duration: 2.4, record.pose_rate: 0, record.level: metrics}
+set: {duration: 30, record.pose_rate: 0, record.level: metrics}
 axes:
   - {key: strategy.shaper.k, values: [10, 20, 30, 40, 50, 60, 70, 80]}
 EOF
 "$EXE" sweep cancel.yaml --out cancel --engine slurm --tasks 4 2>cancel1.err
 array=$(awk '$1 == "array" {print $2}' cancel/slurm/jobs.txt)
 # Task 3 runs points 3 and 7 (strided); cancelled as soon as its first run has started.
-for _ in $(seq 600); do [[ -e cancel/runs/0003.log ]] && break; sleep 0.1; done
+for _ in $(seq 3000); do [[ -e cancel/runs/0003.log ]] && break; sleep 0.1; done  # guard: 300 s
 check "task 3 started" test -e cancel/runs/0003.log
 scancel "${array}_3"
 wait_jobs cancel
