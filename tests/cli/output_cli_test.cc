@@ -292,7 +292,7 @@ class LiveProcess {
 TEST(StaleTemporaries, APartialOfADeadRunIsRemovedOneOfALiveProcessIsNot) {
   ScratchDir d("stale");
   LiveProcess was;
-  ASSERT_TRUE(WaitUntil([&] { return io::ProcessOnThisHost(was.pid()).has_value(); }, 10.0));
+  ASSERT_TRUE(WaitUntil([&] { return io::ProcessOnThisHost(was.pid()).has_value(); }, 120.0));
   const io::ProcessIdentity dead = *io::ProcessOnThisHost(was.pid());
   was.Kill();
   // As a run killed (SIGKILL) while writing leaves it: a partial folder with some files.
@@ -309,7 +309,7 @@ TEST(StaleTemporaries, APartialOfADeadRunIsRemovedOneOfALiveProcessIsNot) {
 
   // A live process's partial of the same target: the target is in use; nothing is removed.
   LiveProcess live;
-  ASSERT_TRUE(WaitUntil([&] { return io::ProcessOnThisHost(live.pid()).has_value(); }, 10.0));
+  ASSERT_TRUE(WaitUntil([&] { return io::ProcessOnThisHost(live.pid()).has_value(); }, 120.0));
   const fs::path busy = d / io::TemporaryName("run", "partial", *io::ProcessOnThisHost(live.pid()));
   fs::create_directories(busy);
   const auto before = Snapshot(d.path());

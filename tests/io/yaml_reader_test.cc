@@ -4,7 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <chrono>
+#include <time.h>
+
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -173,6 +174,14 @@ TEST(StrictYaml, TheSameKeyInDifferentMappingsAndAliasesAreFine) {
                          "a.yaml:1: key 'r.y' is given twice (lines 1 and 1)"));
 }
 
+// This thread's CPU seconds: what a parse costs, which a loaded host does not stretch as it
+// stretches the wall clock.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 TEST(StrictYaml, AnAliasBombIsWalkedOncePerCollection) {
   // 9 levels of 9 aliases: 9^9 (387 million) leaves if every alias were walked again.
   std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x]\n";
@@ -187,10 +196,9 @@ TEST(StrictYaml, AnAliasBombIsWalkedOncePerCollection) {
     for (int k = 1; k < 9; ++k) text += ", " + p;
     text += "]\n";
   }
-  const auto start = std::chrono::steady_clock::now();
+  const double start = ThreadCpuSeconds();
   const YAML::Node n = ParseYamlText(text, "bomb.yaml");
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = ThreadCpuSeconds() - start;
   EXPECT_TRUE(n["l9"].IsSequence());
   EXPECT_LT(seconds, 1.0);
 }
@@ -227,11 +235,11 @@ TEST(StrictYaml, ASecondDocumentIsAnErrorNamingBothLines) {
 // yaml-cpp 0.7's LoadAll never ends on text after a flow collection: its parser reports one more
 // empty document forever (found by fuzz_scenario in a --set value: all memory, then killed).
 TEST(StrictYaml, TextAfterAFlowCollectionEndsQuickly) {
-  const auto start = std::chrono::steady_clock::now();
+  const double start = ThreadCpuSeconds();
   EXPECT_TRUE(StartsWith(
       ErrorOf([] { ParseYamlText("[ko:05],, ISO/TS 15066 lower arm K = 40 N/mm", "--set v"); }),
       "--set v:1: text follows the end of the YAML value"));
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  EXPECT_LT(ThreadCpuSeconds() - start, 1.0);
 }
 
 TEST(StrictYaml, EveryFileLoadedGoesThroughTheChecks) {
