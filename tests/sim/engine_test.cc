@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -448,6 +449,36 @@ TEST(MujocoScenarios, WhatMujocoCannotBuildIsBadInputNamingTheEngine) {
     EXPECT_NE(m.find("physics.engine"), std::string::npos) << m;
     EXPECT_NE(m.find("rotate"), std::string::npos) << m;
     EXPECT_NE(m.find("bullet"), std::string::npos) << m;
+  }
+}
+
+// RunScenario hands the record and the poses to the writer and takes them back (no copy): what it
+// returns is what it wrote, at every record level, and at `metrics` the folder has no rows.
+TEST(RunScenario, ReturnsTheRecordAndThePosesItWrote) {
+  const std::filesystem::path file = std::filesystem::path(REFSHAPE_SOURCE_DIR) / "scenarios" / "wood_contact.yaml";
+  const std::filesystem::path out = testing::TestDir();
+  run_folder::RunInfo info;
+  for (const char* level : {"full", "metrics"}) {
+    SCOPED_TRACE(level);
+    const Scenario s = LoadScenario(file, {ParseOverride("duration=0.05"), ParseOverride(std::string("record.level=") + level)});
+    const std::filesystem::path dir = out / (std::string("levels_") + level);
+    const SimulationResult r = RunScenario(s, dir, info);
+    ASSERT_TRUE(r.ok()) << r.status;
+    ASSERT_GE(r.record.ticks.size(), 40u);  // 0.05 s at the 1 ms tick
+    EXPECT_EQ(r.record.q.size(), r.record.ticks.size() * r.record.joint_names.size());
+    EXPECT_EQ(r.record.tau.size(), r.record.q.size());
+    EXPECT_GT(r.record.ticks.back().t, 0.0);
+    std::size_t rows = 0;  // timeseries.csv's lines after the header
+    if (std::ifstream csv(dir / "timeseries.csv"); csv)
+      for (std::string line; std::getline(csv, line);) ++rows;
+    rows = rows > 0 ? rows - 1 : 0;
+    if (std::string(level) == "full") {
+      EXPECT_EQ(rows, r.record.ticks.size());
+      EXPECT_GT(r.poses.frames(), 0u);
+      EXPECT_EQ(std::filesystem::file_size(dir / "poses.bin"), 16u + r.poses.data.size() * sizeof(double));
+    } else {
+      EXPECT_EQ(rows, 0u);
+    }
   }
 }
 

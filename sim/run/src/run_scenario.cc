@@ -1,6 +1,7 @@
 #include "refshape/sim/run_scenario.h"
 
 #include <string>
+#include <utility>
 
 #include "refshape/sim/obstacle_kind.h"
 #include "refshape/sim/simulation.h"
@@ -33,16 +34,23 @@ SimulationResult RunScenario(const Scenario& scenario, Simulation& sim, const st
   for (const std::filesystem::path& file : ObstacleKindOf(scenario.obstacle.type).inputs(scenario.obstacle))
     out.info.inputs.emplace_back("obstacle_motion", file);
   out.resolved_scenario_yaml = ResolvedScenarioYaml(scenario);
-  out.record = result.record;
-  if (scenario.record.level == RecordLevel::kMetrics) {
+  // The record and the poses are lent to the writer and taken back, not copied: the copy of a 6 s
+  // run's was ~1050 of the process's 4770 page faults (bench/README.md).
+  const bool metrics_only = scenario.record.level == RecordLevel::kMetrics;
+  if (metrics_only) {
     // The metrics were computed from every tick; the folder keeps only them (scenario.h).
-    out.record.Resize(0);
+    out.record.joint_names = result.record.joint_names;
+    out.record.dt = result.record.dt;
+  } else {
+    out.record = std::move(result.record);
   }
   out.metrics = result.metrics;
   out.scene = sim.scene();
-  out.poses = result.poses;
+  out.poses = std::move(result.poses);
   out.decimation = scenario.record.decimation;
-  run_folder::WriteRunFolder(out_dir, out);
+  run_folder::WriteRunFolder(out_dir, out);  // if it throws, `result` is not returned at all
+  if (!metrics_only) result.record = std::move(out.record);
+  result.poses = std::move(out.poses);
   return result;
 }
 
