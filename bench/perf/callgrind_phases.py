@@ -4,7 +4,7 @@
 point's, per point. The sweep is the file of the lowest pid; every other file is a forked point.
 Callgrind counts a forked child from its parent's count at the fork, so a point's own work is read
 from functions only a point runs (inclusive): the run of the point (the fork runner's call), its
-Simulation set-up, of which the plant (a fresh build, or the kept one taken), its tick loop and its
+Simulation set-up, of which the plant's build, its tick loop and its
 run folder. Usage: python3 bench/perf/callgrind_phases.py DIR POINTS"""
 import glob
 import os
@@ -14,9 +14,8 @@ import sys
 
 SWEEP = [
     ("sweep process, total", r"PROGRAM TOTALS"),
-    ("  Launch (resolve + write the point, keep its world, fork)", r"SweepEngine::Launch\("),
+    ("  Launch (resolve + write the point, fork)", r"SweepEngine::Launch\("),
     ("    ResolvePoint (the point's scenario, YAML)", r"experiments::ResolvePoint\["),
-    ("    KeepPlantFor (the kept world: look-up, or set-up + build)", r"sim::KeepPlantFor\("),
     ("    fork (ChildProcess; user instructions only)", r"ChildProcess::ChildProcess\(std::function<int \(\)>"),
     ("  ClassifyEndedRun (verify the folder, read metrics.json)", r"experiments::ClassifyEndedRun\("),
     ("    VerifyRunFolder (CRCs)", r"run_folder::VerifyRunFolder\("),
@@ -25,7 +24,7 @@ SWEEP = [
 POINT = [
     ("point, total of its own (the fork runner's call)", r"RunPointInThisProcess\(.*\)::\{lambda\(refshape::experiments::PointRun const&\)#1\}::operator\(\)\(refshape::experiments::PointRun const&\) const::\{lambda\(\)#1\}::operator\(\)\(\) const"),
     ("  Simulation set-up", r"sim::Simulation::Simulation\("),
-    ("    its plant (built, or the kept one taken)", r"sim::Simulation::Impl::MakePlant\("),
+    ("    its plant (the world build)", r"sim::Simulation::Impl::MakePlant\("),
     ("  Simulation::Run (the tick loop)", r"sim::Simulation::Run\(\)"),
     ("  WriteRunFolder", r"run_folder::WriteRunFolder\(std::filesystem"),
 ]

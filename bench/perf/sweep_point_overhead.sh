@@ -4,7 +4,7 @@
 # almost all of a point is set-up, writing and the sweep's own work) and `record.pose_rate: 0`,
 # whole-sweep wall time / N. Prints each pair and the min / median of each build.
 # With INSTR=1 it also counts instructions (callgrind, --trace-children=yes) of a 5-point sweep with
-# each build: the sweep process's own (planning, the kept worlds, bookkeeping, the summary) and each
+# each build: the sweep process's own (planning, bookkeeping, the summary) and each
 # forked point's (callgrind counts a forked child from the parent's count at the fork: its own
 # figure is its total minus that count), per point; bench/perf/callgrind_phases.py splits them.
 # Usage: [INSTR=1] bash bench/perf/sweep_point_overhead.sh OLD_REFSHAPE NEW_REFSHAPE [N=20] [REPS=5] [JOBS=1]
