@@ -112,6 +112,9 @@ endif()
 refshape_add_test(sim_conformance_tests
   SOURCES sim/plant_conformance_rig.cc sim/plant_conformance_test.cc sim/cross_engine_test.cc
   LIBS refshape::sim)
+if(REFSHAPE_MUJOCO_FOUND)
+  target_compile_definitions(sim_conformance_tests PRIVATE REFSHAPE_HAVE_MUJOCO=1)
+endif()
 
 # The sweep engine, against a fake `refshape run` (tests/experiments/fake_runner.cc) so that it needs no
 # simulator; sweep_driver runs a whole sweep as its own process for the signal and SIGKILL tests.

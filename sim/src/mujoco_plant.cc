@@ -53,6 +53,23 @@ double MjSeriesDamping(double ka, double ca, double kb, double cb) {
   return ca * wa * wa + cb * wb * wb;
 }
 
+// Whether a pair's SI spring-damper (k, c) is too stiff to be MuJoCo's explicit soft row at the
+// substep h: a rigid side (k infinite), or (h^2 k + 2 h c) A0 > 1 with A0 the row's diagonal
+// approximation (the inverse mass it moves; semi-implicit Euler itself diverges past 4, and A0 can
+// be a few times below the true A = J M^-1 J^T). Such a contact's own dynamics are faster than the
+// step resolves: it is rigid at that step, as Bullet's implicit row makes it.
+bool MjStiffForTheStep(double k, double c, double A0, double h) {
+  if (!std::isfinite(k) || !std::isfinite(c)) return true;
+  return (h * h * k + 2.0 * h * c) * A0 > 1.0;
+}
+// The impedance of a <mimic> gear (a joint equality): MuJoCo's stiffest (mjMAXIMP). At rest a soft
+// constraint of time constant tc yields r = (1 - d) A0 tc^2 f: with MuJoCo's default (d = 0.9,
+// tc = 20 ms) a finger gear (A0 ~ 2e6 1/(kg m^2)) was a 0.03 N m/rad spring, 300 times softer than the
+// finger servo driving it; at d = 0.9999 and tc = 2 h it is ~2e4 N m/rad (Bullet's gear: rigid).
+constexpr double kMjGearImpedance = 0.9999;
+// The impedance of such a near-rigid pair: R = (1 - d)/d A0 is 1 % of A0.
+constexpr double kMjRigidImpedance = 0.99;
+
 Eigen::Vector3d MjToVec(const mjtNum* p) { return {p[0], p[1], p[2]}; }
 
 Eigen::Matrix3d MjToRot(const mjtNum* xmat) {
@@ -77,6 +94,37 @@ void InstallMjHandlers() {
     return true;
   }();
   (void)installed;
+}
+
+// mjData's size. MuJoCo 2.2 allocates and clears it at mj_makeData and mj_resetData, a dense efc_AR of
+// njmax^2 included: the fixed njmax 2000 and nstack 2e6 of before were 64 MB, cleared three times per
+// plant, 80 % of a plant's set-up. Contacts: at most MuJoCo 2.2's primitive colliders' count per robot
+// geom and obstacle (box on box 8; box or capsule on capsule 2; sphere 1; a cylinder, a general
+// convex pair in 2.2, 1: counted 4), plus a margin; rows: 3 per contact (condim 3), 2 per limited
+// joint, 1 per mimic gear. A step that needs more is a failure, never a dropped contact (StateFinite:
+// MuJoCo's CONTACTFULL / CNSTRFULL warnings). The stack: 10 njmax (nv + 10) mjtNum, nv the dofs
+// (measured use on the shipped runs: 651).
+int MjContactsOfPair(Geometry::Type robot, ObstacleType obstacle) {
+  const bool capsule = obstacle == ObstacleType::kForearm;
+  switch (robot) {
+    case Geometry::Type::kBox: return capsule ? 2 : 8;
+    case Geometry::Type::kSphere: return 1;
+    default: return 4;
+  }
+}
+int MjContactBound(const RobotDescription& r, const std::vector<ObstacleType>& obstacles) {
+  int n = 16;
+  for (const Link& l : r.links)
+    for (const Geometry& g : l.collisions)
+      for (ObstacleType o : obstacles) n += MjContactsOfPair(g.type, o);
+  return n;
+}
+int MjRowBound(const RobotDescription& r, const std::vector<ObstacleType>& obstacles, std::size_t mimics) {
+  return 3 * MjContactBound(r, obstacles) + 2 * static_cast<int>(r.joints.size()) + static_cast<int>(mimics) + 16;
+}
+int MjStackBound(const RobotDescription& r, const std::vector<ObstacleType>& obstacles, std::size_t mimics) {
+  const int nv = static_cast<int>(r.MovableJoints().size() + 3 * obstacles.size());
+  return 10 * MjRowBound(r, obstacles, mimics) * (nv + 10);
 }
 
 // What one reading slot accumulates over a Step.
@@ -123,6 +171,8 @@ struct MujocoPlant::Impl {
   bool dirty = true;  // the world changed since the model was compiled
   mjModel* m = nullptr;
   mjData* d = nullptr;
+  std::vector<std::pair<int, int>> pair_keys;  // (description link, obstacle) per MuJoCo pair
+  std::vector<char> pair_rigid;       // per MuJoCo pair: MuJoCo's near-rigid constraint (SetPairParameters)
   std::vector<int> link_body;         // MuJoCo body per description link
   std::vector<int> dof_adr, qpos_adr; // per q entry
   std::vector<int> geom_link;         // description link per MuJoCo geom, -1 for none
@@ -174,10 +224,13 @@ struct MujocoPlant::Impl {
   std::string ModelXml(std::vector<std::pair<int, int>>* pairs) const {
     const RobotDescription& r = world.robot;
     const double h = physics.dt / physics.mujoco.substeps;
+    std::vector<ObstacleType> types;
+    for (const Obstacle& o : obstacles) types.push_back(o.type);
     std::ostringstream x;
     x << "<mujoco model=\"refshape\">\n"
       << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" boundmass=\"0\" boundinertia=\"0\"/>\n"
-      << "  <size njmax=\"2000\" nconmax=\"400\" nstack=\"2000000\"/>\n"
+      << "  <size njmax=\"" << MjRowBound(r, types, mimics.size()) << "\" nconmax=\"" << MjContactBound(r, types)
+      << "\" nstack=\"" << MjStackBound(r, types, mimics.size()) << "\"/>\n"
       << "  <option timestep=\"" << MjNum(h) << "\" gravity=\"0 0 " << MjNum(-physics.gravity)
       << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"" << MjNum(physics.mujoco.impratio)
       << "\" solver=\"Newton\" iterations=\"" << physics.mujoco.solver_iterations
@@ -263,7 +316,8 @@ struct MujocoPlant::Impl {
       for (const Mimic& c : mimics)
         x << "    <joint joint1=\"" << r.joints[static_cast<std::size_t>(c.follower)].name << "\" joint2=\""
           << r.joints[static_cast<std::size_t>(c.leader)].name << "\" polycoef=\"" << MjNum(c.offset) << " "
-          << MjNum(c.multiplier) << " 0 0 0\"/>\n";
+          << MjNum(c.multiplier) << " 0 0 0\" solref=\"" << MjNum(2 * h) << " 1\" solimp=\"" << MjNum(kMjGearImpedance)
+          << " " << MjNum(kMjGearImpedance) << " 0.001 0.5 2\"/>\n";
       x << "  </equality>\n";
     }
     if (!obstacles.empty() && !geoms.empty()) {
@@ -279,9 +333,14 @@ struct MujocoPlant::Impl {
     return x.str();
   }
 
-  // The pair's contact parameters (the header's mapping), written into the compiled model.
+  // The pair's contact parameters (the header's mapping), written into the compiled model. A pair the
+  // step cannot integrate as an explicit spring-damper (StiffForTheStep: a rigid side, or a stiffness
+  // whose period h does not resolve) is MuJoCo's own near-rigid constraint instead.
   void SetPairParameters(const std::vector<std::pair<int, int>>& pairs) {
     const double dimp = physics.mujoco.impedance;
+    const double h = physics.dt / physics.mujoco.substeps;
+    pair_keys = pairs;
+    pair_rigid.assign(pairs.size(), 0);
     for (int p = 0; p < m->npair; ++p) {
       const int link = pairs[static_cast<std::size_t>(p)].first;
       const Obstacle& ob = obstacles[static_cast<std::size_t>(pairs[static_cast<std::size_t>(p)].second)];
@@ -294,11 +353,19 @@ struct MujocoPlant::Impl {
       const double mu = a.friction * b.friction;
       const int b1 = m->geom_bodyid[m->pair_geom1[p]], b2 = m->geom_bodyid[m->pair_geom2[p]];
       const double A0 = m->body_invweight0[2 * b1] + m->body_invweight0[2 * b2];
-      m->pair_solref[mjNREF * p + 0] = -k * (1 - dimp) * A0;
-      m->pair_solref[mjNREF * p + 1] = -c * (1 - dimp) * A0;
       mjtNum* imp = m->pair_solimp + mjNIMP * p;
-      imp[0] = dimp;
-      imp[1] = dimp;
+      // The forearm's normal row is the tissue law's (ApplyTissue: a_ref = F R needs the small-d R).
+      if (ob.type == ObstacleType::kBox && MjStiffForTheStep(k, c, A0, h)) {
+        pair_rigid[static_cast<std::size_t>(p)] = 1;
+        m->pair_solref[mjNREF * p + 0] = 2 * h;  // MuJoCo's shortest safe time constant, critically damped
+        m->pair_solref[mjNREF * p + 1] = 1.0;
+        imp[0] = imp[1] = kMjRigidImpedance;
+      } else {
+        m->pair_solref[mjNREF * p + 0] = -k * (1 - dimp) * A0;
+        m->pair_solref[mjNREF * p + 1] = -c * (1 - dimp) * A0;
+        imp[0] = dimp;
+        imp[1] = dimp;
+      }
       imp[2] = 0.001;
       imp[3] = 0.5;
       imp[4] = 2.0;
@@ -716,6 +783,8 @@ bool MujocoPlant::StateFinite() const {
   const Impl& p = *impl_;
   if (!p.d) return true;
   if (p.d->warning[mjWARN_BADQACC].number > 0) return false;  // MuJoCo reset the state: diverged
+  // More contacts or constraint rows than mjData holds (MjContactBound): MuJoCo dropped some.
+  if (p.d->warning[mjWARN_CONTACTFULL].number > 0 || p.d->warning[mjWARN_CNSTRFULL].number > 0) return false;
   for (int i = 0; i < p.m->nq; ++i)
     if (!std::isfinite(p.d->qpos[i])) return false;
   for (int i = 0; i < p.m->nv; ++i)
@@ -727,6 +796,23 @@ double MujocoPlant::time() const { return impl_->time; }
 const MujocoPlant::SolverStats& MujocoPlant::solver_stats() const { return impl_->solver; }
 const std::string& MujocoPlant::model_xml() const { return impl_->xml; }
 int MujocoPlant::num_bodies() const { return impl_->m ? impl_->m->nbody : 0; }
+
+double MujocoPlant::PairInvWeight(int link_index, int obstacle) const {
+  const Impl& p = *impl_;
+  for (std::size_t i = 0; p.m && i < p.pair_keys.size(); ++i)
+    if (p.pair_keys[i] == std::pair<int, int>(link_index, obstacle)) {
+      const int b1 = p.m->geom_bodyid[p.m->pair_geom1[i]], b2 = p.m->geom_bodyid[p.m->pair_geom2[i]];
+      return p.m->body_invweight0[2 * b1] + p.m->body_invweight0[2 * b2];
+    }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+bool MujocoPlant::PairIsRigid(int link_index, int obstacle) const {
+  const Impl& p = *impl_;
+  for (std::size_t i = 0; p.m && i < p.pair_keys.size(); ++i)
+    if (p.pair_keys[i] == std::pair<int, int>(link_index, obstacle)) return p.pair_rigid[i] != 0;
+  return false;
+}
 
 void MujocoPlant::JointSpaceDynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd* M,
                                      Eigen::VectorXd* bias) const {

@@ -7,6 +7,9 @@
 #include "refshape/sim/simulation.h"
 #include "refshape/sim/urdf_loader.h"
 #include "refshape/sim/world.h"
+#ifdef REFSHAPE_HAVE_MUJOCO
+#include "refshape/sim/mujoco_plant.h"
+#endif
 
 namespace refshape::sim::conformance {
 
@@ -23,15 +26,8 @@ bool EngineAvailable(const std::string& engine) {
 }
 
 const char* KnownDefect(const std::string& engine, const std::string& check) {
-  if (engine != "mujoco") return nullptr;
-  if (check == "impact")
-    return "known defect: the free-arm impact peaks at 32.22 N, -3.2 % of the analytic 33.29 N at 1 ms "
-           "(-0.53 % at 0.1 ms): 0.2 % outside the 3 % bound; MuJoCo's discrete contact law at 1 ms is not "
-           "yet derived (an explicit spring-damper under semi-implicit Euler loses only 0.02 %)";
-  if (check == "finger_servos")
-    return "known defect: NaN in qacc at ffj2 at the second 0.25 ms substep; the cause measured is not the "
-           "servo but the frictionless plate's contact with ff_distal's cylinder (0.85 mm deep at the start, "
-           "the default rigid link material: MuJoCo's K = 2.8e16 on an explicit reference) beside the dome's";
+  // None today: every engine meets every check.
+  (void)engine, (void)check;
   return nullptr;
 }
 
@@ -68,6 +64,22 @@ EngineRig MakeRig(const std::string& engine, const Scenario& scenario, const Eig
   rig.model = std::make_unique<RobotModel>(lumped, options);
   rig.model_sensor_link = lumped.LinkIndex(ff.link);
   return rig;
+}
+
+double MujocoPairInvWeight(const EngineRig& rig, int link, int obstacle) {
+#ifdef REFSHAPE_HAVE_MUJOCO
+  if (const auto* p = dynamic_cast<const MujocoPlant*>(rig.plant.get())) return p->PairInvWeight(link, obstacle);
+#endif
+  (void)rig, (void)link, (void)obstacle;
+  return std::nan("");
+}
+
+bool MujocoPairIsRigid(const EngineRig& rig, int link, int obstacle) {
+#ifdef REFSHAPE_HAVE_MUJOCO
+  if (const auto* p = dynamic_cast<const MujocoPlant*>(rig.plant.get())) return p->PairIsRigid(link, obstacle);
+#endif
+  (void)rig, (void)link, (void)obstacle;
+  return false;
 }
 
 EngineRig MakeBareRig(const std::string& engine, const BareWorld& bare) {

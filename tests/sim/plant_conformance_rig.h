@@ -47,6 +47,12 @@ struct EngineRig {
 EngineRig MakeRig(const std::string& engine, const Scenario& scenario, const Eigen::VectorXd& q0,
                   const Eigen::VectorXd& qd0);
 
+// On the MuJoCo plant (else NaN / false): the pair of a link with an obstacle, its rows' diagonal
+// approximation A0 [1/kg] (MujocoPlant::PairInvWeight) and whether it is MuJoCo's near-rigid
+// constraint (MujocoPlant::PairIsRigid).
+double MujocoPairInvWeight(const EngineRig& rig, int link, int obstacle);
+bool MujocoPairIsRigid(const EngineRig& rig, int link, int obstacle);
+
 // A world given piece by piece (a robot description of its own, static boxes), for the checks that
 // need something no scenario describes.
 struct BareBox {

@@ -169,10 +169,51 @@ double ImplicitEulerPeak(double m, double k, double c, double v, double gap, dou
   return peak;
 }
 
-// The impact's bound at the shipped step against the continuous peak: the 3 %, on every
-// engine but Bullet, whose implicit contact spring costs 4.3 % at 1 ms by its own law (above): its
-// bound is that law's cost plus 0.5 %, and the test checks it meets the law itself to 0.5 %.
-double ImpactTolerance(const std::string& engine) { return engine == "bullet" ? 0.048 : 0.03; }
+// MuJoCo's soft contact as the plant maps it (mujoco_plant.h), stepped as MuJoCo steps it, without
+// MuJoCo: semi-implicit Euler at h, the contact's three rows (the normal n and two tangents) solved
+// each step from the positions and velocities at the step's start,
+//   (A + R) f = a_ref,   a_ref_n = K d x + B x',  K = k (1 - d) A0 / d^2,  B = c (1 - d) A0 / d,
+//   a_ref_t = -v_t / h (the plant's dead-beat friction rows),
+//   R = diag(R_n, R_t, R_t),  R_n = (1 - d)/d A0,  R_t = R_n / impratio (the elliptic cone),
+//   v+ = v + h A f,   p+ = p + h v+,
+// x the depth (MuJoCo's -dist), A = J M^-1 J^T of the contact point (held at the first-contact
+// posture: the impact moves it 2 mm), A0 the pair's diagonal approximation. The rows are active while
+// x > 0 (MuJoCo's dist < 0) and f_n > 0; the fingertip sticks (the friction force inside the cone,
+// checked). The arm's velocity-product forces (a0: 1e-3 of the contact's acceleration here) are left
+// out. As h -> 0 this is the Kelvin-Voigt contact with f = (k x + c x') / (1 + A_n / R_n).
+struct SoftRowLaw {
+  double peak = 0.0;             // largest normal force [N]
+  double cone_at_peak = 0.0;     // |f_t| / (mu f_n) there (< 1: stuck)
+};
+SoftRowLaw MujocoSoftContactPeak(const Eigen::Matrix3d& A_W, const Eigen::Vector3d& v0_W, double gap, double k,
+                                 double c, double d, double A0, double impratio, double mu, double h) {
+  // Contact frame rows: the face's normal +y (the separating direction) and the tangents z, x.
+  Eigen::Matrix3d P;
+  P << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  const Eigen::Matrix3d A = P * A_W * P.transpose();
+  const double Rn = (1 - d) / d * A0, K = k * (1 - d) * A0 / (d * d), B = c * (1 - d) * A0 / d;
+  const Eigen::Matrix3d AR = A + Eigen::Vector3d(Rn, Rn / impratio, Rn / impratio).asDiagonal().toDenseMatrix();
+  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(AR);
+  Eigen::Vector3d v = P * v0_W;
+  double sep = gap;  // MuJoCo's dist along n [m]
+  SoftRowLaw out;
+  for (int i = 0, n = static_cast<int>(std::lround(0.15 / h)); i < n; ++i) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    if (sep < 0) {
+      const Eigen::Vector3d aref(-B * v[0] - K * d * sep, -v[1] / h, -v[2] / h);
+      f = lu.solve(aref);
+      if (f[0] <= 0) f.setZero();
+    }
+    if (f[0] > out.peak) {
+      out.peak = f[0];
+      out.cone_at_peak = f.tail<2>().norm() / (mu * f[0]);
+    }
+    v += h * (A * f);
+    sep += h * v[0];
+  }
+  return out;
+}
+
 
 TEST_P(PlantConformance, FreeArmImpactPeaksAtTheAnalyticSpringDamperForce) {
   REFSHAPE_SKIP_IF_ABSENT();
@@ -233,25 +274,59 @@ TEST_P(PlantConformance, FreeArmImpactPeaksAtTheAnalyticSpringDamperForce) {
               shipped.duration * 1e3);
   // The fingertip sticks: the analytic reference is the stuck one, well above the frictionless one.
   ASSERT_GT(stuck.force, 1.3 * free.force);
-  const double tolerance = ImpactTolerance(engine());
+  // Each engine's own discrete contact law, stepped here without the engine, at the shipped step and
+  // at a tenth of it: the engine must meet it to 0.5 %, and the impact's bound at the shipped step is
+  // that law's cost against the continuous peak plus 0.5 % (never more than the 3 % but for
+  // Bullet, whose implicit spring costs 4.3 % at 1 ms by its own law).
+  double law = 0.0, law_tenth = 0.0;
+  if (engine() == "bullet") {
+    law = ImplicitEulerPeak(m_stuck, pair.k, pair.c, speed, gap, wood.physics.dt);
+    law_tenth = ImplicitEulerPeak(m_stuck, pair.k, pair.c, speed, gap, wood.physics.dt / 10);
+    RecordProperty("implicit_euler_peak_N", std::to_string(law));
+  } else if (engine() == "mujoco") {
+    const double A0 = conformance::MujocoPairInvWeight(probe, probe.sensor_link, probe.obstacle);
+    ASSERT_TRUE(std::isfinite(A0)) << "no MuJoCo pair of the sensor with the wood";
+    const Eigen::Vector3d v_pole = J * qd0;  // the contact point's velocity (the centre's is 0.1 m/s along -y)
+    const MujocoSettings& mj = wood.physics.mujoco;
+    const double mu = dome.friction * wood.obstacle.box.friction, h = wood.physics.dt / mj.substeps;
+    auto soft = [&](double step) {
+      return MujocoSoftContactPeak(A, v_pole, gap, pair.k, pair.c, mj.impedance, A0, mj.impratio, mu, step);
+    };
+    const SoftRowLaw at_step = soft(h), at_tenth = soft(h / 10), limit = soft(1e-6);
+    law = at_step.peak;
+    law_tenth = at_tenth.peak;
+    RecordProperty("soft_row_law_peak_N", std::to_string(law));
+    std::printf("[mujoco] its soft-row contact law (A0 %.4f 1/kg, d %g, impratio %g): %.3f N at %g s (%+.2f %%), "
+                "%.3f N at %g s, %.3f N at 1e-6 s (%+.2f %%: the A/R of d); |f_t| / (mu f_n) at the peak %.2f\n",
+                A0, mj.impedance, mj.impratio, law, h, 100 * (law / stuck.force - 1), law_tenth, h / 10,
+                limit.peak, 100 * (limit.peak / stuck.force - 1), at_step.cone_at_peak);
+    EXPECT_LT(at_step.cone_at_peak, 1.0) << "the law's fingertip slips at the peak";
+    EXPECT_NEAR(limit.peak, stuck.force, 0.005 * stuck.force) << "the law tends to the continuous spring-damper";
+    EXPECT_LT(std::abs(law / stuck.force - 1), 0.03) << "the mapping's cost at the shipped step";
+  }
+  if (law > 0) {
+    std::printf("[%s] its discrete contact law at %g s: %.3f N (%+.2f %% of the continuous peak); the engine is "
+                "%+.2f %% off that law\n",
+                engine().c_str(), wood.physics.dt, law, 100 * (law / stuck.force - 1), 100 * (shipped.peak / law - 1));
+    EXPECT_NEAR(shipped.peak, law, 0.005 * law) << engine() << " against its own discrete contact law";
+  }
+  const double tolerance = law > 0 ? std::abs(law / stuck.force - 1) + 0.005 : 0.03;
+  RecordProperty("bound", std::to_string(tolerance));
   EXPECT_LT(std::abs(error), tolerance)
       << engine() << ": impact peak " << shipped.peak << " N against the analytic " << stuck.force << " N";
   EXPECT_NEAR(shipped.duration, M_PI / std::sqrt(pair.k / m_stuck), 0.1 * M_PI / std::sqrt(pair.k / m_stuck))
       << "contact duration against half the undamped period";
-  if (engine() == "bullet") {
-    const double law = ImplicitEulerPeak(m_stuck, pair.k, pair.c, speed, gap, wood.physics.dt);
-    RecordProperty("implicit_euler_peak_N", std::to_string(law));
-    std::printf("[bullet] its implicit-Euler contact law at %g s: %.3f N (%+.2f %% of the continuous peak); "
-                "the engine is %+.2f %% off that law\n",
-                wood.physics.dt, law, 100 * (law / stuck.force - 1), 100 * (shipped.peak / law - 1));
-    EXPECT_NEAR(shipped.peak, law, 0.005 * law) << "Bullet against its own discrete contact law";
-  }
   // Converges to the analytic peak as the step shrinks (whatever the step's cost at 1 ms).
   const ImpactResult fine = FreeArmImpact(engine(), wood, wood.physics.dt / 10, q0, qd0);
   const double fine_error = fine.peak / stuck.force - 1.0;
   RecordProperty("peak_tenth_step_N", std::to_string(fine.peak));
   std::printf("[%s] at dt / 10: %.3f N (%+.2f %%)\n", engine().c_str(), fine.peak, 100 * fine_error);
   EXPECT_LT(std::abs(fine_error), 0.01) << "at a tenth of the step";
+  if (law_tenth > 0) {
+    std::printf("[%s] its law at dt / 10: %.3f N; the engine is %+.3f %% off it\n", engine().c_str(), law_tenth,
+                100 * (fine.peak / law_tenth - 1));
+    EXPECT_NEAR(fine.peak, law_tenth, 0.005 * law_tenth) << engine() << " against its own law at a tenth of the step";
+  }
 
   EXPECT_LE(std::abs(fine_error), std::abs(error) + 1e-3);
 }
@@ -392,14 +467,21 @@ TEST_P(PlantConformance, FingerServosDeflectByTheirStiffnessThroughTheFingerJaco
   const Eigen::Matrix3d C = J * J.transpose() / kK;  // K_tip^-1 [m/N]
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
   const Eigen::Vector3d u = es.eigenvectors().col(2);  // the most compliant direction
-  constexpr double kRadius = 0.01, kPush = 0.001, kThick = 0.01;
+  constexpr double kRadius = 0.01, kPush = 0.001, kThick = 0.01, kSide = 0.008;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   X_WO.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
   X_WO.translation() = p0 + u * (kRadius - kPush + 0.5 * kThick);
-  world.boxes.push_back({X_WO, Eigen::Vector3d(0.02, 0.02, kThick),
+  world.boxes.push_back({X_WO, Eigen::Vector3d(kSide, kSide, kThick),
                          ContactMaterial{1e9, 0.0, 0.0}});  // rigid next to the 2e4 N/m dome
   EngineRig pushed = conformance::MakeBareRig(engine(), world);
-  for (int s = 0; s < 3000; ++s) pushed.plant->Step();
+  // The plate (8 mm square) meets the dome only: the deflection is the servos' answer to the dome's
+  // force alone (a plate also overlapping the distal phalanx at the start flings the finger, and it
+  // may come to rest on either contact: RigidLinkOnAStiffPlateComesToRestFinite).
+  const int distal = d.LinkIndex("ff_distal");
+  for (int s = 0; s < 3000; ++s) {
+    pushed.plant->Step();
+    ASSERT_FALSE(pushed.plant->LinkContact(distal).in_contact) << "the plate touches ff_distal at step " << s;
+  }
   const Eigen::Vector3d F = pushed.plant->LinkContact(ff).F_W;
   const Eigen::Vector3d delta = pushed.plant->LinkPose(ff).translation() - p0;
   ASSERT_GT(F.norm(), 0.3) << "the plate must press the dome";
@@ -414,6 +496,64 @@ TEST_P(PlantConformance, FingerServosDeflectByTheirStiffnessThroughTheFingerJaco
       << "deflection " << delta.transpose() << " m, C F " << predicted.transpose() << " m, F " << F.transpose();
   pushed.plant->Step();  // one step later the state has not moved: static
   EXPECT_LT((pushed.plant->LinkPose(ff).translation() - p0 - delta).norm(), 1e-9);
+}
+
+// A rigid link (the world's default material) against a plate of 1e9 N/m (the stiffest a box takes),
+// and of 1e6 N/m: contacts stiffer than the step resolves (the distal phalanx, 12 g, at h = 0.25 ms:
+// w h ~ 40 and ~1.3 as explicit springs). The index finger on its servos starts with the plate 20 mm square overlapping both
+// its dome and its distal phalanx (0.85 mm): the state stays finite and comes to rest with neither
+// contact deeper than 0.1 mm.
+TEST_P(PlantConformance, RigidLinkOnAStiffPlateComesToRestFinite) {
+  REFSHAPE_SKIP_IF_ABSENT();
+  const RobotProfile profile = LoadRobotProfile(fs::path(REFSHAPE_SOURCE_DIR) / "robots" / "lwr4plus_shadow_lite" / "profile.yaml");
+  RobotDescription d = LoadRobotDescription(profile.urdf);
+  std::map<std::string, double> frozen = profile.frozen_joints;
+  for (const std::string& j : {"ffj4", "ffj3", "ffj2", "ffj1"}) frozen.erase(j);
+  for (const std::string& j : profile.arm_joints) frozen[j] = profile.home.at(j);
+  FreezeJoints(d, frozen);
+  PhysicsConfig c;
+  c.gravity = 0.0;
+  c.bullet.substeps = 4;
+  c.mujoco.substeps = 4;
+  c.lump_rigid_links = true;
+  c.separate_links = {"ff_sensor"};
+  for (const auto& [joint, q] : std::map<std::string, double>{{"ffj4", 0.1}, {"ffj3", 0.3}, {"ffj2", 0.3}})
+    c.joint_servos.push_back({joint, q, 10.0, 0.002});
+  const int ff = d.LinkIndex("ff_sensor"), distal = d.LinkIndex("ff_distal");
+  conformance::BareWorld world{d, Eigen::Isometry3d::Identity(), c, {{ff, OptoForceDomeMaterial()}}, {}};
+  const Eigen::Vector3d p0 = conformance::MakeBareRig(engine(), world).plant->LinkPose(ff).translation();
+  const RobotDescription model_d = LumpFixedLinks(d, {"ff_sensor"});
+  const RobotModel model(model_d, RobotModelOptions{});
+  const Eigen::MatrixXd J4 = model.PointJacobian(Eigen::Vector4d(0.1, 0.3, 0.3, 0.3), model_d.LinkIndex("ff_sensor"),
+                                                 Eigen::Vector3d::Zero());
+  Eigen::Matrix3d J;
+  J << J4.col(0), J4.col(1), J4.col(2) + J4.col(3);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J * J.transpose());
+  const Eigen::Vector3d u = es.eigenvectors().col(2);
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
+  X_WO.translation() = p0 + u * (0.01 - 0.001 + 0.005);
+  for (double k_plate : {1e9, 1e6}) {
+    conformance::BareWorld w = world;
+    w.boxes.push_back({X_WO, Eigen::Vector3d(0.02, 0.02, 0.01), ContactMaterial{k_plate, 0.0, 0.0}});
+    EngineRig rig = conformance::MakeBareRig(engine(), w);
+    bool touched = false;
+    for (int s = 0; s < 3000; ++s) {
+      rig.plant->Step();
+      touched = touched || rig.plant->LinkContact(distal).in_contact;
+      ASSERT_TRUE(rig.plant->StateFinite()) << "k_plate " << k_plate << ", step " << s;
+    }
+    EXPECT_TRUE(touched) << "the set-up must press the rigid phalanx, k_plate " << k_plate;
+    const Eigen::Vector3d p = rig.plant->LinkPose(ff).translation();
+    rig.plant->Step();
+    const double moved = (rig.plant->LinkPose(ff).translation() - p).norm();
+    const double depth = std::max(rig.plant->LinkContact(ff).penetration, rig.plant->LinkContact(distal).penetration);
+    std::printf("[%s] rigid phalanx on a %g N/m plate: at rest to %.3g m per step, deepest %.4f mm, "
+                "F dome %.4f N, F phalanx %.4f N\n", engine().c_str(), k_plate, moved, depth * 1e3,
+                rig.plant->LinkContact(ff).F_W.norm(), rig.plant->LinkContact(distal).F_W.norm());
+    EXPECT_LT(moved, 1e-9) << "k_plate " << k_plate;
+    EXPECT_LT(depth, 1e-4) << "k_plate " << k_plate;
+  }
 }
 
 // The dome pressed statically into the forearm (strategy none, the position controller holding a

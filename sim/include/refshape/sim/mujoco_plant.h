@@ -101,6 +101,12 @@ class MujocoPlant final : public EnginePlant {
   Eigen::Matrix3d LinkInertia(int link_index) const;
   Eigen::Vector3d LinkCom(int link_index) const;  // COM in the link frame [m]
   int num_bodies() const;  // MuJoCo bodies, the world body included
+  // The pair of a description link's geoms with an obstacle (after SetState): its rows' diagonal
+  // approximation A0 [1/kg] (the two bodies' body_invweight0, translation: the mapping's scale and
+  // R = (1 - d)/d A0), and whether the pair is MuJoCo's near-rigid constraint (too stiff for the
+  // step, above). NaN and false for no such pair.
+  double PairInvWeight(int link_index, int obstacle) const;
+  bool PairIsRigid(int link_index, int obstacle) const;
   // MuJoCo's joint-space dynamics at (q, qd) in the plant's q entries (a scratch state; the
   // simulation's is untouched): the mass matrix (mj_fullM after mj_forward, armature included) and
   // the bias qfrc_bias = C(q, qd) qd + G(q), for the checks against the controller's model.

@@ -63,7 +63,7 @@ struct MujocoSettings {
   int substeps = 1;                 // MuJoCo steps per Step (h = dt / substeps)
   int solver_iterations = 100;      // Newton iterations (at most)
   double impedance = 0.001;         // d [-]
-  double impratio = 1000.0;         // friction-to-normal impedance ratio [-]
+  double impratio = 1.0e4;          // friction-to-normal impedance ratio [-]
 
   template <class Archive>
   void Serialize(Archive* a) {
