@@ -7,7 +7,10 @@
 // description's (mass, COM pose and full inertia tensor); hinge / slide joints on the movable joints
 // with their limits; fixed joints are welded child bodies (no dof, so the rigid hand costs no
 // lumping decision of its own); <mimic> followers are joint equality constraints
-// q_f = offset + multiplier q_l. Geometry: box, sphere and cylinder as the URDF's (a mesh collision
+// q_f = offset + multiplier q_l at MuJoCo's stiffest impedance (0.9999, time constant 2 h: at rest a
+// finger gear is ~2e4 N m/rad; MuJoCo's default made it 0.03 N m/rad, 300 times softer than the
+// servo driving it). mjData is sized from the world (contacts, rows and stack bounded by the pairs'
+// collider types); a step needing more fails StateFinite instead of dropping a contact. Geometry: box, sphere and cylinder as the URDF's (a mesh collision
 // is refused, naming the link). Robot geoms never collide with each other (Bullet's plant: no
 // self-collision); every robot geom pairs with every obstacle geom.
 //
@@ -25,7 +28,13 @@
 // d = 0.001 on the wood set-up). The elliptic cone with impratio makes the friction rows impratio
 // times stiffer: a fingertip that sticks stays stuck (a pyramidal cone loses the friction at
 // d -> 0); their reference is dead-beat, a_ref = -v_t / h (stop the slip within the step; the
-// solref's damping on them, B h = 2.2 here, made the stuck fingertip chatter). The forearm's tissue (soft_tissue.h) is the same law as on Bullet: per contact and substep
+// solref's damping on them, B h = 2.2 here, made the stuck fingertip chatter). A dead-beat row of
+// regularisation R_t = R / impratio leaves the slip v_t+ = -h R_t f_t each step, so the stick lags by
+// steps of h: at impratio 1000 (R_t ~ A) that cost 3.2 % of the wood impact's peak at 1 ms, at 1e4
+// 0.57 % (the discrete law: tests/sim/plant_conformance_test.cc MujocoSoftContactPeak).
+// A pair the step cannot integrate as that explicit spring-damper, (h^2 k + 2 h c) A0 > 1 or a rigid
+// side (the robot's default link material), is MuJoCo's near-rigid constraint instead: solref
+// (2 h, 1), impedance 0.99 (a 12 g phalanx on a 1e9 N/m plate was w h ~ 40 as a spring: NaN). The forearm's tissue (soft_tissue.h) is the same law as on Bullet: per contact and substep
 // the overlap MuJoCo reports is split between the tissue and the dome (SplitInSeries, the viscoelastic
 // state per indenter), and that force is the normal row's target (a_ref = F R), so the normal force is
 // the law's to A / R; its friction is MuJoCo's Coulomb cone (Bullet's plant uses a tangential

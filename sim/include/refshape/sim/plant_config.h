@@ -58,7 +58,8 @@ struct BulletSettings {
 // Every contact row is a soft constraint of constant impedance d (solimp d0 = d_width = impedance),
 // its reference set from the pair's SI stiffness and damping so that the normal force is
 // k depth + c depth' (to A / R, R = (1 - d) / d A0: d -> 0 makes the constraint the SI spring);
-// an elliptic cone whose friction rows are impratio times stiffer (impratio -> inf: sticking holds).
+// an elliptic cone whose friction rows are impratio times stiffer (impratio -> inf: sticking holds;
+// 1e4 costs the wood impact 0.57 % at 1 ms, 1000 cost 3.2 %: docs/simulator.md "Conformance").
 struct MujocoSettings {
   int substeps = 1;                 // MuJoCo steps per Step (h = dt / substeps)
   int solver_iterations = 100;      // Newton iterations (at most)
