@@ -544,6 +544,10 @@ TEST_P(PlantConformance, RigidLinkOnAStiffPlateComesToRestFinite) {
       ASSERT_TRUE(rig.plant->StateFinite()) << "k_plate " << k_plate << ", step " << s;
     }
     EXPECT_TRUE(touched) << "the set-up must press the rigid phalanx, k_plate " << k_plate;
+    if (engine() == "mujoco") {  // the phalanx's pair is MuJoCo's near-rigid constraint, the dome's the SI spring
+      EXPECT_TRUE(conformance::MujocoPairIsRigid(rig, distal, 0));
+      EXPECT_FALSE(conformance::MujocoPairIsRigid(rig, ff, 0));
+    }
     const Eigen::Vector3d p = rig.plant->LinkPose(ff).translation();
     rig.plant->Step();
     const double moved = (rig.plant->LinkPose(ff).translation() - p).norm();
