@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kNameMax = 255;  // NAME_MAX [bytes]
+constexpr std::size_t kOutputNameMax = 255;  // NAME_MAX [bytes]
 
 [[noreturn]] void Refuse(const OutputTarget& t, const std::string& problem) {
   std::string message = problem;
@@ -153,7 +153,7 @@ OutputTarget CheckOutput(const fs::path& path, const OutputRequest& request, boo
     t.name = name;
     t.parent = ResolveParent(t, p.has_parent_path() ? p.parent_path() : fs::path("."), &missing);
   }
-  if (t.name.size() > kNameMax)
+  if (t.name.size() > kOutputNameMax)
     Refuse(t, "has a name of " + std::to_string(t.name.size()) +
                   " bytes; file systems allow at most 255 (NAME_MAX)");
   if (missing) return t;  // nothing there yet; its folders are made by PrepareToWrite

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kNameMax = 255;  // NAME_MAX of Linux file systems [bytes]
+constexpr std::size_t kTemporaryNameMax = 255;  // NAME_MAX of Linux file systems [bytes]
 constexpr std::size_t kMaxStem = 180;  // leaves 75 bytes for ".", ".partial-" and the token
 
 std::uint32_t Fnv1a(std::string_view s) {
@@ -217,7 +217,7 @@ std::string TemporaryName(std::string_view name, std::string_view kind, const Pr
     s += '-';
     s += part;
   }
-  if (s.size() > kNameMax) s.resize(kNameMax);  // unreachable with the stem limit; never longer
+  if (s.size() > kTemporaryNameMax) s.resize(kTemporaryNameMax);  // unreachable with the stem limit; never longer
   return s;
 }
 

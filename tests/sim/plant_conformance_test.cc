@@ -276,7 +276,7 @@ TEST_P(PlantConformance, FreeArmImpactPeaksAtTheAnalyticSpringDamperForce) {
   ASSERT_GT(stuck.force, 1.3 * free.force);
   // Each engine's own discrete contact law, stepped here without the engine, at the shipped step and
   // at a tenth of it: the engine must meet it to 0.5 %, and the impact's bound at the shipped step is
-  // that law's cost against the continuous peak plus 0.5 % (never more than the 3 % but for
+  // that law's cost against the continuous peak plus 0.5 % (never more than 3 % but for
   // Bullet, whose implicit spring costs 4.3 % at 1 ms by its own law).
   double law = 0.0, law_tenth = 0.0;
   if (engine() == "bullet") {
