@@ -58,9 +58,8 @@ ALLOWED = [
      "a shard's attempt log, appended and flushed a line at a time (a crash leaves whole lines; a rename "
      "cannot serve an append)"),
     ("experiments/src/sweep/sweep_engine.cc", 'std::ofstream(file, std::ios::binary) << "point "',
-     "not yet routed: a claim marker of the sweep engine, which a parallel change reworks"),
-    ("experiments/src/sweep/sweep_engine.cc", 'std::ifstream in(dir / "sweep.resolved.yaml")',
-     "not yet routed: the sweep engine's ownership check of a folder, which a parallel change reworks"),
+     "a shard's claim marker: its name is the claim, which other processes read from runs/ at any time; "
+     "written in place so that no second temporary name appears there (the note inside is for a human)"),
 ]
 
 SKIP_DIRS = {"io", "tests", "bench", ".git", "node_modules"}

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -29,6 +30,7 @@
 #include "refshape/experiments/sweep/sweep_spec.h"
 #include "refshape/experiments/sweep/sweep_summary.h"
 #include "refshape/io/atomic_file.h"
+#include "refshape/io/file_read.h"
 #include "refshape/io/input_error.h"
 #include "refshape/io/output_path.h"
 #include "refshape/io/stop_signal.h"
@@ -873,7 +875,7 @@ std::string SweepFolderOwnership(const fs::path& dir) {
   if (record) {
     // refshape's record names its format near the top (after its header comment): refshape-sweep-2,
     // or refshape-sweep-1 from before the plan was streamed.
-    std::ifstream in(dir / "sweep.resolved.yaml");
+    std::istringstream in(io::ReadFileHead(dir / "sweep.resolved.yaml", 4096));
     bool ours = false;
     std::string line;
     for (int i = 0; i < 8 && !ours && std::getline(in, line); ++i)
