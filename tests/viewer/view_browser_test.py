@@ -364,9 +364,12 @@ def main():
                 check(f > 0.05, "cameras %s and %s differ on %.0f %% of the picture" % (names[i], names[j], 100 * f))
 
         # The slider: moved as a user moves it (its value, then an input event).
+        # The time is set at once, the row shown at the next frame drawn: wait for both.
+        before = browser.evaluate("window.refshapeViewer.state().rows[0]")
         browser.evaluate("(() => { const s = document.getElementById('time'); s.value = '3.5'; "
                          "s.dispatchEvent(new Event('input')); })()")
-        browser.wait_until("Math.abs(window.refshapeViewer.state().t - 3.5) < 1e-9")
+        browser.wait_until("(() => { const s = window.refshapeViewer.state(); "
+                           "return Math.abs(s.t - 3.5) < 1e-9 && s.rows[0] !== %d; })()" % before)
         s = browser.evaluate("window.refshapeViewer.state()")
         check(abs(s["t"] - 3.5) < 1e-9 and s["rows"][0] >= 0 and abs(runs[0].t[s["rows"][0]] - 3.5) < 1e-6,
               "the slider sets the time (3.5 s) and the series row shown (%d)" % s["rows"][0])
